@@ -1,0 +1,95 @@
+from __future__ import annotations
+
+import pytest
+
+import hri_workbench as hw
+from hri_workbench import widgets
+
+
+def test_headless_calls_once_with_the_defaults(monkeypatch):
+    monkeypatch.setenv("HRI_HEADLESS", "1")
+    calls = []
+
+    def plot(k, method, mirror, title):
+        calls.append((k, method, mirror, title))
+        return "drawn"
+
+    out = hw.widgets.interact(
+        plot,
+        k=widgets.slider(1, 10, 3),
+        method=widgets.dropdown(["a", "b"]),
+        mirror=widgets.checkbox(True),
+        title="fixed text",
+    )
+    assert calls == [(3, "a", True, "fixed text")]
+    assert out is plot and plot.headless_result == "drawn"
+
+
+def test_decorator_form(monkeypatch):
+    monkeypatch.setenv("HRI_HEADLESS", "yes")
+    seen = []
+
+    @hw.widgets.interact(x=widgets.slider(0.0, 1.0, 0.25))
+    def show(x):
+        seen.append(x)
+
+    assert seen == [0.25] and callable(show)
+
+
+def test_ipywidgets_controls_give_their_value(monkeypatch):
+    import ipywidgets as w
+
+    monkeypatch.setenv("HRI_HEADLESS", "1")
+    seen = []
+    hw.widgets.interact(lambda n, c: seen.append((n, c)), n=w.IntSlider(value=7), c=w.fixed("C"))
+    assert seen == [(7, "C")]
+
+
+def test_outside_a_kernel_there_is_no_frontend(monkeypatch):
+    monkeypatch.delenv("HRI_HEADLESS", raising=False)
+    assert not widgets.has_frontend()  # pytest runs no IPython kernel
+
+
+def test_with_a_frontend_real_widgets_are_displayed(monkeypatch):
+    import IPython.display
+    import ipywidgets as w
+
+    shown = []
+    monkeypatch.setattr(widgets, "has_frontend", lambda: True)
+    monkeypatch.setattr(IPython.display, "display", shown.append)
+    hw.widgets.interact(
+        lambda k, m: None, k=widgets.slider(1, 10, 3), m=widgets.dropdown(["x", "y"], "y")
+    )
+    (panel,) = shown
+    assert isinstance(panel, w.interactive)
+    sliders = [c for c in panel.children if isinstance(c, w.IntSlider)]
+    menus = [c for c in panel.children if isinstance(c, w.Dropdown)]
+    assert [(s.value, s.min, s.max) for s in sliders] == [(3, 1, 10)]
+    assert [m.value for m in menus] == ["y"]
+
+
+def test_slider_defaults_and_kinds():
+    assert widgets.slider(0, 10).value == 5 and widgets.slider(0, 10).kind == "int_slider"
+    s = widgets.slider(0.0, 1.0)
+    assert s.kind == "float_slider" and s.value == 0.5 and s.options["step"] == pytest.approx(0.01)
+
+
+@pytest.mark.parametrize(
+    "make, message",
+    [
+        (lambda: widgets.slider(5, 1), "min < max"),
+        (lambda: widgets.slider(0, 1, 2), "outside"),
+        (lambda: widgets.slider(0, 1, 0.5, step=0), "step"),
+        (lambda: widgets.dropdown([]), "at least one"),
+        (lambda: widgets.dropdown(["a"], "b"), "not one of"),
+    ],
+)
+def test_bad_controls_are_refused(make, message):
+    with pytest.raises(ValueError, match=message):
+        make()
+
+
+def test_interact_needs_a_callable(monkeypatch):
+    monkeypatch.setenv("HRI_HEADLESS", "1")
+    with pytest.raises(TypeError, match="callable"):
+        hw.widgets.interact(42)
