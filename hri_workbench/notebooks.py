@@ -23,9 +23,9 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from .io import write_atomic
 from .paths import notebooks_root, reports_root
 from .profiles import profile as get_profile
-from .reports import write_atomic
 
 __all__ = [
     "ExecutionResult",

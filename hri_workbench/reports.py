@@ -22,13 +22,13 @@ import json
 import math
 import os
 import re
-import tempfile
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from .io import write_atomic
 from .paths import reports_root
 
 __all__ = [
@@ -44,8 +44,6 @@ __all__ = [
 
 _NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
 _notebook: str | None = None
-_UMASK = os.umask(0)
-os.umask(_UMASK)
 
 
 def _check_name(name: str, what: str) -> str:
@@ -85,27 +83,6 @@ def notebook_dir(notebook: str | None = None) -> Path:
     )
     folder.mkdir(parents=True, exist_ok=True)
     return folder
-
-
-def write_atomic(path: Path, write: Callable[[Path], None]) -> Path:
-    """Call ``write(tmp_path)`` and then rename ``tmp_path`` to ``path``; nothing is half-written.
-
-    The temporary file lies in the same folder (so the rename is atomic) and is removed if
-    ``write`` raises.
-    """
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    tmp_path = Path(tmp)
-    try:
-        write(tmp_path)
-        os.chmod(tmp_path, 0o666 & ~_UMASK)  # mkstemp makes 0600; give the file the usual mode
-        os.replace(tmp_path, path)
-    except BaseException:
-        tmp_path.unlink(missing_ok=True)
-        raise
-    return path
 
 
 def _write_text(path: Path, text: str) -> Path:

@@ -1,0 +1,348 @@
+"""Synthetic head-pose data sets (thesis §4.5), identity-disjoint splits and label mirroring."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+from ...profiles import n_cores
+from ..cache import cached_arrays
+from .head import LANDMARK_NAMES, MIRROR_ORDER, sample_identities
+from .poses import POSE_KINDS, sample_poses
+from .renderer import ImageParams, render_parallel, sample_backgrounds
+
+__all__ = [
+    "RENDERER_VERSION",
+    "HeadPoseData",
+    "identity_split",
+    "landmark_mirror_targets",
+    "mirror_landmarks",
+    "mirror_pose",
+    "pose_mirror_targets",
+    "render_heads",
+    "render_poses",
+]
+
+#: Bumped whenever the head model or the renderer changes, so that old caches are not reused.
+RENDERER_VERSION = 1
+
+
+@dataclass
+class HeadPoseData:
+    """Rendered heads and their labels (numpy arrays, one row per image).
+
+    Attributes
+    ----------
+    images : uint8 array (N, S, S, 3)
+    pose : float32 array (N, 3)
+        (pitch, yaw, roll) in degrees, the convention of :mod:`hri_workbench.data.faces.poses`.
+    landmarks : float32 array (N, 5, 2)
+        (x, y) pixel coordinates (x right, y down; pixel i spans [i, i+1)) of the
+        :data:`~hri_workbench.data.faces.head.LANDMARK_NAMES`.
+    visible : bool array (N, 5)
+        The landmark is inside the image and not hidden by the head itself.
+    bbox : float32 array (N, 4)
+        Face box (x_min, y_min, x_max, y_max) in pixels.
+    identity : int32 array (N,)
+    """
+
+    images: np.ndarray
+    pose: np.ndarray
+    landmarks: np.ndarray
+    visible: np.ndarray
+    bbox: np.ndarray
+    identity: np.ndarray
+
+    def __post_init__(self):
+        n = len(self.images)
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if len(value) != n:
+                raise ValueError(f"{f.name} has {len(value)} rows but images has {n}")
+        if self.images.ndim != 4 or self.images.shape[3] != 3 or self.images.dtype != np.uint8:
+            raise ValueError(
+                f"images must be uint8 (N, S, S, 3), got {self.images.dtype} {self.images.shape}"
+            )
+
+    def __len__(self) -> int:
+        return len(self.images)
+
+    def __getitem__(self, index) -> HeadPoseData:
+        index = np.arange(len(self))[index] if not isinstance(index, np.ndarray) else index
+        return HeadPoseData(**{f.name: getattr(self, f.name)[index] for f in fields(self)})
+
+    @property
+    def image_size(self) -> int:
+        return self.images.shape[1]
+
+    @property
+    def face_width(self) -> np.ndarray:
+        """Width of each face box in pixels (the unit of the landmark failure rate, §5.4.4)."""
+        return self.bbox[:, 2] - self.bbox[:, 0]
+
+    @property
+    def landmark_targets(self) -> np.ndarray:
+        """Landmarks flattened to (N, 10): x₁, y₁, …, x₅, y₅ — the regression targets of §5.4.4."""
+        return self.landmarks.reshape(len(self), -1)
+
+    def mirrored(self) -> HeadPoseData:
+        """The images flipped left-right, with every label flipped consistently."""
+        s = self.image_size
+        bbox = self.bbox.copy()
+        bbox[:, 0], bbox[:, 2] = s - self.bbox[:, 2], s - self.bbox[:, 0]
+        return HeadPoseData(
+            images=self.images[:, :, ::-1].copy(),
+            pose=mirror_pose(self.pose),
+            landmarks=mirror_landmarks(self.landmarks, s),
+            visible=self.visible[:, list(MIRROR_ORDER)],
+            bbox=bbox,
+            identity=self.identity.copy(),
+        )
+
+    def to_arrays(self) -> dict[str, np.ndarray]:
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+
+def mirror_pose(pose):
+    """Pose labels of the mirrored images: pitch kept, yaw and roll negated (numpy or torch)."""
+    if pose.shape[-1] != 3:
+        raise ValueError(f"pose must end with 3 angles, got shape {tuple(pose.shape)}")
+    sign = (
+        pose.new_tensor([1.0, -1.0, -1.0])
+        if hasattr(pose, "new_tensor")
+        else np.array([1.0, -1.0, -1.0], dtype=pose.dtype)
+    )
+    return pose * sign
+
+
+def mirror_landmarks(landmarks, width: float):
+    """Landmarks of the mirrored images: x → width − x, and left and right swap.
+
+    Accepts (..., 5, 2) or flattened (..., 10) arrays or tensors.
+    """
+    flat = landmarks.shape[-1] == 2 * len(LANDMARK_NAMES)
+    pts = landmarks.reshape(*landmarks.shape[:-1], len(LANDMARK_NAMES), 2) if flat else landmarks
+    if pts.shape[-2:] != (len(LANDMARK_NAMES), 2):
+        raise ValueError(
+            f"landmarks must have shape (..., 5, 2) or (..., 10), got {tuple(landmarks.shape)}"
+        )
+    out = pts[..., list(MIRROR_ORDER), :]
+    out = out * (
+        out.new_tensor([-1.0, 1.0]) if hasattr(out, "new_tensor") else np.array([-1.0, 1.0])
+    )
+    out[..., 0] += width
+    return out.reshape(landmarks.shape) if flat else out
+
+
+def pose_mirror_targets(targets):
+    """``mirror_targets`` for :func:`hri_workbench.regression.training.fit` on pose targets."""
+    return mirror_pose(targets)
+
+
+def landmark_mirror_targets(width: float):
+    """``mirror_targets`` for landmark targets (N, 10) of images ``width`` pixels wide."""
+
+    def mirror(targets):
+        return mirror_landmarks(targets, width)
+
+    return mirror
+
+
+def _draw_params(n_images, n_identities, pose, clutter, jitter, seed) -> ImageParams:
+    rng = np.random.default_rng([seed, 1])
+    identity = rng.permutation(np.resize(np.arange(n_identities), n_images))
+    light = np.stack(
+        [
+            rng.uniform(-1, 1, n_images),
+            rng.uniform(-1, -0.2, n_images),
+            rng.uniform(-0.3, 1, n_images),
+        ],
+        1,
+    )
+    light /= np.linalg.norm(light, axis=1, keepdims=True)
+    colours, shapes = sample_backgrounds(n_images, rng, clutter)
+    offset = np.zeros((n_images, 3))
+    offset[:, [0, 2]] = rng.uniform(-jitter, jitter, size=(n_images, 2))
+    return ImageParams(
+        identity=identity,
+        pose=sample_poses(pose, n_images, rng),
+        offset=offset,
+        light_direction=light,
+        light_colour=rng.uniform(0.7, 1.0, size=(n_images, 3)),
+        light_coeffs=np.stack(
+            [
+                rng.uniform(0.3, 0.6, n_images),
+                rng.uniform(0.4, 0.8, n_images),
+                rng.uniform(0.0, 0.1, n_images),
+            ],
+            1,
+        ),
+        background=colours,
+        clutter=shapes,
+    )
+
+
+def render_heads(
+    n_images: int,
+    *,
+    n_identities: int = 50,
+    pose: str = "biwi",
+    image_size: int = 64,
+    clutter: bool = False,
+    jitter: float = 0.01,
+    seed: int = 0,
+    n_workers: int | None = None,
+    progress: bool = True,
+    use_cache: bool = True,
+) -> HeadPoseData:
+    """Render a synthetic head-pose data set, or load it from the cache (thesis §4.5).
+
+    Parameters
+    ----------
+    n_images : int
+    n_identities : int
+        Distinct synthetic people (the thesis used 50 MakeHuman models); images are spread
+        evenly over them.
+    pose : {"uniform", "biwi", "s2g", "ssv", "yaw"}
+        The pose sampler (:func:`hri_workbench.data.faces.poses.sample_poses`).
+    image_size : int
+        Side of the square images, 32–224 (64 by default).
+    clutter : bool
+        Random rectangles and discs in the background instead of a plain gradient.
+    jitter : float
+        Random head translation in metres (the head is about 0.19 m tall), as a face detector's
+        crop would leave it.
+    seed : int
+        Identities and per-image draws; the same arguments give the same images.
+    n_workers : int, optional
+        Rendering processes (default: the machine's cores). The result does not depend on it.
+    progress : bool
+        A ``tqdm`` progress bar.
+    use_cache : bool
+        Read and write ``<cache>/heads/`` (:mod:`hri_workbench.data.cache`).
+
+    Returns
+    -------
+    HeadPoseData
+    """
+    if pose not in POSE_KINDS:
+        raise ValueError(f"pose must be one of {POSE_KINDS}, got {pose!r}")
+    if n_images < 1:
+        raise ValueError(f"n_images must be at least 1, got {n_images}")
+    if not 32 <= image_size <= 224:
+        raise ValueError(f"image_size must be in [32, 224], got {image_size}")
+    if n_identities < 1:
+        raise ValueError(f"n_identities must be at least 1, got {n_identities}")
+    params = dict(
+        version=RENDERER_VERSION,
+        n_images=int(n_images),
+        n_identities=int(n_identities),
+        pose=pose,
+        image_size=int(image_size),
+        clutter=bool(clutter),
+        jitter=float(jitter),
+        seed=int(seed),
+    )
+
+    def build():
+        from tqdm.auto import tqdm
+
+        identities = sample_identities(n_identities, seed=seed)
+        draws = _draw_params(n_images, n_identities, pose, clutter, jitter, seed)
+        workers = n_workers if n_workers is not None else n_cores()
+        with tqdm(
+            total=n_images,
+            desc=f"rendering {pose} heads",
+            unit="img",
+            disable=not progress,
+            leave=False,
+        ) as bar:
+            out = render_parallel(
+                identities, draws, image_size, n_workers=workers, progress=bar.update
+            )
+        return {
+            **out,
+            "pose": draws.pose.astype(np.float32),
+            "identity": draws.identity.astype(np.int32),
+        }
+
+    arrays = cached_arrays("heads", params, build, use_cache=use_cache)
+    return HeadPoseData(**{f.name: arrays[f.name] for f in fields(HeadPoseData)})
+
+
+def render_poses(
+    poses,
+    *,
+    identity: int = 0,
+    n_identities: int = 1,
+    image_size: int = 64,
+    clutter: bool = False,
+    seed: int = 0,
+) -> HeadPoseData:
+    """Render one identity at the given poses, head centred, with a fixed frontal light.
+
+    For figures and checks (a yaw sweep under a slider, the label-convention tests); data sets for
+    training come from :func:`render_heads`.
+
+    Parameters
+    ----------
+    poses : array-like (n, 3)
+        (pitch, yaw, roll) in degrees.
+    identity : int
+        Which of the ``n_identities`` people drawn with ``seed``.
+    """
+    poses = np.atleast_2d(np.asarray(poses, dtype=float))
+    if poses.ndim != 2 or poses.shape[1] != 3:
+        raise ValueError(f"poses must have shape (n, 3), got {poses.shape}")
+    if not 0 <= identity < n_identities:
+        raise ValueError(f"identity must be in [0, {n_identities}), got {identity}")
+    n = len(poses)
+    people = sample_identities(n_identities, seed=seed)
+    colours, shapes = sample_backgrounds(n, np.random.default_rng(seed), clutter)
+    light = np.tile([0.3, -1.0, 0.5], (n, 1))
+    params = ImageParams(
+        identity=np.full(n, identity),
+        pose=poses,
+        offset=np.zeros((n, 3)),
+        light_direction=light / np.linalg.norm(light[0]),
+        light_colour=np.ones((n, 3)),
+        light_coeffs=np.tile([0.45, 0.6, 0.05], (n, 1)),
+        background=colours,
+        clutter=shapes,
+    )
+    out = render_parallel(people, params, image_size, n_workers=1)
+    return HeadPoseData(
+        **out, pose=poses.astype(np.float32), identity=np.full(n, identity, dtype=np.int32)
+    )
+
+
+def identity_split(
+    data: HeadPoseData, fractions=(0.6, 0.2, 0.2), seed: int = 0
+) -> tuple[HeadPoseData, ...]:
+    """Split by identity, so that no person appears in two parts (as the thesis insists, §4.5).
+
+    Parameters
+    ----------
+    fractions : sequence of float
+        Share of the *identities* in each part (e.g. train, validation, test); they must sum to 1.
+    seed : int
+        Which identities go where.
+    """
+    fractions = np.asarray(fractions, dtype=float)
+    if fractions.ndim != 1 or (fractions <= 0).any() or not np.isclose(fractions.sum(), 1.0):
+        raise ValueError(f"fractions must be positive and sum to 1, got {fractions.tolist()}")
+    people = np.unique(data.identity)
+    if len(people) < len(fractions):
+        raise ValueError(f"{len(people)} identities cannot fill {len(fractions)} disjoint parts")
+    people = np.random.default_rng(seed).permutation(people)
+    counts = np.maximum(1, np.round(fractions * len(people)).astype(int))
+    counts[-1] = len(people) - counts[:-1].sum()
+    if counts[-1] < 1:
+        raise ValueError(
+            f"{len(people)} identities are too few for the fractions {fractions.tolist()}"
+        )
+    bounds = np.cumsum(counts)[:-1]
+    return tuple(
+        data[np.flatnonzero(np.isin(data.identity, group))] for group in np.split(people, bounds)
+    )
