@@ -24,6 +24,10 @@ class RegressionSizes:
         Backbone topology, ``"vgg16"`` (the thesis's VGG-FCL-FT, §4.5) or ``"resnet50"``.
     width : float
         Channel multiplier of the backbone.
+    conv_batch_norm : bool
+        VGG-16 with a BatchNorm after every convolution (VGG-16-BN). The thesis fine-tunes
+        ImageNet weights; our trunks are trained from scratch on the pretext task, and plain
+        VGG-16 does not learn from scratch there (measured: chance accuracy after 6 epochs).
     pretrain_images, pretrain_identities, pretrain_epochs : int
         The classification pretext task that stands in for ImageNet pretraining
         (:mod:`hri_workbench.regression.pretraining`).
@@ -36,6 +40,7 @@ class RegressionSizes:
     image_size: int
     arch: str
     width: float
+    conv_batch_norm: bool
     pretrain_images: int
     pretrain_identities: int
     pretrain_epochs: int
@@ -47,14 +52,47 @@ class RegressionSizes:
 register_sizes(
     "regression",
     {
-        "ci": RegressionSizes(n_images=600, n_identities=10, image_size=64, arch="vgg16",
-                              width=0.125, pretrain_images=600, pretrain_identities=10,
-                              pretrain_epochs=2, max_epochs=3, patience=2, batch_size=64),
-        "class": RegressionSizes(n_images=8000, n_identities=50, image_size=64, arch="vgg16",
-                                 width=0.25, pretrain_images=8000, pretrain_identities=100,
-                                 pretrain_epochs=6, max_epochs=25, patience=5, batch_size=64),
-        "full": RegressionSizes(n_images=100_000, n_identities=50, image_size=224, arch="vgg16",
-                                width=1.0, pretrain_images=200_000, pretrain_identities=500,
-                                pretrain_epochs=30, max_epochs=100, patience=5, batch_size=128),
+        "ci": RegressionSizes(
+            n_images=600,
+            n_identities=10,
+            image_size=64,
+            arch="vgg16",
+            width=0.125,
+            conv_batch_norm=True,
+            pretrain_images=600,
+            pretrain_identities=10,
+            pretrain_epochs=2,
+            max_epochs=3,
+            patience=2,
+            batch_size=64,
+        ),
+        "class": RegressionSizes(
+            n_images=8000,
+            n_identities=50,
+            image_size=64,
+            arch="vgg16",
+            width=0.25,
+            conv_batch_norm=True,
+            pretrain_images=8000,
+            pretrain_identities=100,
+            pretrain_epochs=6,
+            max_epochs=25,
+            patience=5,
+            batch_size=64,
+        ),
+        "full": RegressionSizes(
+            n_images=100_000,
+            n_identities=50,
+            image_size=224,
+            arch="vgg16",
+            width=1.0,
+            conv_batch_norm=True,
+            pretrain_images=200_000,
+            pretrain_identities=500,
+            pretrain_epochs=30,
+            max_epochs=100,
+            patience=5,
+            batch_size=128,
+        ),
     },
 )

@@ -19,6 +19,7 @@ from .dataset import (
     render_poses,
 )
 from .head import LANDMARK_NAMES, MIRROR_ORDER, sample_identities
+from .plotting import gallery, show_head
 from .poses import POSE_KINDS, RANGES, rotation_matrices, sample_poses
 
 __all__ = [
@@ -28,6 +29,7 @@ __all__ = [
     "RANGES",
     "RENDERER_VERSION",
     "HeadPoseData",
+    "gallery",
     "identity_split",
     "landmark_mirror_targets",
     "mirror_landmarks",
@@ -38,4 +40,5 @@ __all__ = [
     "rotation_matrices",
     "sample_identities",
     "sample_poses",
+    "show_head",
 ]

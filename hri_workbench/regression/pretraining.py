@@ -1,0 +1,258 @@
+"""Classification pretraining on rendered heads: our stand-in for ImageNet weights (thesis §4.5).
+
+Every ConvNet of chapters 4–6 starts from weights learned on ImageNet classification, and the
+thesis leans on what that brings: features that recognise *what* is in an image whatever its
+pose — which is also why VGG-SVR does badly without fine-tuning (§4.5, Table 4.1). ImageNet
+weights cannot be fetched here, so :func:`pretrain_classification` trains the backbone on a
+classification pretext task of the same kind: telling apart rendered people (identities) seen
+under random poses (``uniform`` sampler), lights and backgrounds. The people are drawn with
+another seed than any regression data set, so no test person is ever seen in pretraining.
+
+The trained trunk (every block up to ρ(·); not BN nor REG) is cached under
+``<cache>/pretrained/`` keyed by the backbone and the pretext task, and loaded into regression
+networks with :func:`load_pretrained`. This loop is written out here rather than reusing
+:func:`hri_workbench.regression.training.fit` because it is a classification (cross-entropy,
+accuracy), not a regression.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+import torch
+import torch.nn.functional as F
+
+from ..data.cache import cache_key
+from ..data.faces import RENDERER_VERSION, render_heads
+from ..io import write_atomic
+from ..paths import cache_root
+from ..profiles import seed_everything
+from .backbones import BackboneConfig, RegressionNet, build_backbone
+from .training import images_to_tensor
+
+__all__ = ["PretrainConfig", "PretrainResult", "load_pretrained", "pretrain_classification"]
+
+_IDENTITY_SEED_OFFSET = 10_000  # pretext people are drawn apart from every regression set
+
+
+@dataclass(frozen=True)
+class PretrainConfig:
+    """The classification pretext task.
+
+    Attributes
+    ----------
+    n_images, n_identities : int
+        Rendered heads and the classes (people) to tell apart.
+    epochs, batch_size, lr : int, int, float
+        Adam on the cross-entropy.
+    pose : str
+        Pose sampler of the pretext images: ``uniform``, so that the classes must be recognised
+        across poses (the pose invariance of ImageNet features that §4.5 discusses).
+    clutter : bool
+        Cluttered backgrounds, as natural images have.
+    val_fraction : float
+        Share of the images held out to measure the classification accuracy.
+    seed : int
+    """
+
+    n_images: int = 8000
+    n_identities: int = 100
+    epochs: int = 6
+    batch_size: int = 64
+    lr: float = 1e-3
+    pose: str = "uniform"
+    clutter: bool = True
+    val_fraction: float = 0.1
+    seed: int = 0
+
+
+@dataclass
+class PretrainResult:
+    """Pretrained trunk weights, the per-epoch history and where they are cached."""
+
+    state_dict: dict[str, torch.Tensor]
+    history: pd.DataFrame
+    path: object
+
+    @property
+    def accuracy(self) -> float:
+        """Held-out classification accuracy after the last epoch."""
+        return float(self.history["val_accuracy"].iloc[-1])
+
+
+def _trunk_config(backbone: BackboneConfig, n_classes: int, image_size: int) -> BackboneConfig:
+    # the whole trunk learns (nothing frozen); the classifier is REG without BN before it
+    return dataclasses.replace(
+        backbone,
+        output_dim=n_classes,
+        input_size=image_size,
+        finetune_from="CB1",
+        batch_norm="none",
+    ).resolved()
+
+
+def _trunk_state(net: RegressionNet) -> dict[str, torch.Tensor]:
+    return {
+        k: v.detach().clone()
+        for k, v in net.state_dict().items()
+        if not (k.startswith("reg.") or k.startswith("bn."))
+    }
+
+
+def pretrain_classification(
+    backbone: BackboneConfig,
+    config: PretrainConfig = PretrainConfig(),
+    *,
+    image_size: int = 64,
+    progress: bool = True,
+    use_cache: bool = True,
+) -> PretrainResult:
+    """Pretrain a backbone's trunk by classifying rendered identities; cached on disk.
+
+    Parameters
+    ----------
+    backbone : BackboneConfig
+        The architecture to pretrain (its ``output_dim``, ``batch_norm`` and ``finetune_from``
+        do not matter here).
+    config : PretrainConfig
+    image_size : int
+        Side of the rendered images, the input size of the network.
+
+    Returns
+    -------
+    PretrainResult
+    """
+    from tqdm.auto import tqdm
+
+    cfg = _trunk_config(backbone, config.n_identities, image_size)
+    trunk = {
+        k: v
+        for k, v in dataclasses.asdict(cfg).items()
+        if k not in ("output_dim", "batch_norm", "finetune_from")
+    }
+    key_params = {
+        "backbone": trunk,
+        "pretext": dataclasses.asdict(config),
+        "renderer": RENDERER_VERSION,
+        "torch": torch.__version__.split("+")[0],
+    }
+    path = cache_root() / "pretrained" / f"{cfg.arch}-{cache_key(key_params)}.pt"
+    meta_path = path.with_suffix(".json")
+    if use_cache and path.exists() and meta_path.exists():
+        try:
+            state = torch.load(path, map_location="cpu", weights_only=True)
+            meta = json.loads(meta_path.read_text())
+            if meta.get("params") == json.loads(json.dumps(key_params)):
+                return PretrainResult(state, pd.DataFrame(meta["history"]), path)
+        except (OSError, RuntimeError, ValueError, KeyError) as exc:
+            import warnings
+
+            warnings.warn(
+                f"pretrained weights {path} cannot be used ({exc}); pretraining again", stacklevel=2
+            )
+
+    data = render_heads(
+        config.n_images,
+        n_identities=config.n_identities,
+        pose=config.pose,
+        image_size=image_size,
+        clutter=config.clutter,
+        seed=config.seed + _IDENTITY_SEED_OFFSET,
+        progress=progress,
+        use_cache=use_cache,
+    )
+    seed_everything(config.seed)
+    gen = torch.Generator().manual_seed(config.seed)
+    order = torch.randperm(len(data), generator=gen).numpy()
+    n_val = max(1, round(config.val_fraction * len(data)))
+    val_idx, train_idx = order[:n_val], order[n_val:]
+    labels = torch.from_numpy(data.identity.astype(np.int64))
+    net = build_backbone(cfg)
+    optimizer = torch.optim.Adam(net.trainable_parameters(), lr=config.lr)
+    rows = []
+    bar = tqdm(
+        range(1, config.epochs + 1),
+        desc="pretraining (identities)",
+        disable=not progress,
+        leave=False,
+    )
+    for epoch in bar:
+        start = time.perf_counter()
+        net.train()
+        perm = train_idx[torch.randperm(len(train_idx), generator=gen).numpy()]
+        total, correct, loss_sum = 0, 0, 0.0
+        for s in range(0, len(perm) - 1, config.batch_size):
+            idx = perm[s : s + config.batch_size]
+            if len(idx) < 2:
+                continue
+            x, y = images_to_tensor(data.images[idx]), labels[idx]
+            flip = torch.rand(len(idx), generator=gen) < 0.5  # mirroring keeps the identity
+            x[flip] = x[flip].flip(-1)
+            logits = net(x)
+            loss = F.cross_entropy(logits, y)
+            optimizer.zero_grad()
+            loss.backward()
+            optimizer.step()
+            loss_sum += loss.item() * len(idx)
+            correct += int((logits.argmax(1) == y).sum())
+            total += len(idx)
+        net.eval()
+        with torch.no_grad():
+            val_correct = sum(
+                int(
+                    (
+                        net(images_to_tensor(data.images[val_idx[s : s + 256]])).argmax(1)
+                        == labels[val_idx[s : s + 256]]
+                    ).sum()
+                )
+                for s in range(0, len(val_idx), 256)
+            )
+        rows.append(
+            {
+                "epoch": epoch,
+                "loss": loss_sum / max(total, 1),
+                "train_accuracy": correct / max(total, 1),
+                "val_accuracy": val_correct / len(val_idx),
+                "seconds": time.perf_counter() - start,
+            }
+        )
+        bar.set_postfix(loss=f"{rows[-1]['loss']:.3f}", acc=f"{rows[-1]['val_accuracy']:.2f}")
+    state = _trunk_state(net)
+    history = pd.DataFrame(rows)
+    if use_cache:
+        write_atomic(path, lambda tmp: torch.save(state, tmp))
+        meta = {"params": key_params, "history": rows}
+        write_atomic(meta_path, lambda tmp: tmp.write_text(json.dumps(meta, indent=1)))
+    return PretrainResult(state, history, path)
+
+
+def load_pretrained(net: RegressionNet, state_dict: dict[str, torch.Tensor]) -> list[str]:
+    """Copy the pretrained tensors whose names and shapes match into ``net``; returns their names.
+
+    The regression head (BN, REG) is never taken from the pretext network. A network that takes
+    fewer blocks (ρ(CB5) after a pretext with FC layers) takes what it has.
+
+    Raises
+    ------
+    ValueError
+        When no tensor matches: the weights belong to another architecture or width.
+    """
+    own = net.state_dict()
+    taken = {
+        k: v
+        for k, v in state_dict.items()
+        if k in own and own[k].shape == v.shape and not k.startswith(("reg.", "bn."))
+    }
+    if not taken:
+        raise ValueError(
+            "none of the pretrained tensors fits this network: another "
+            "architecture, width or input size?"
+        )
+    own.update(taken)
+    net.load_state_dict(own)
+    return sorted(taken)
