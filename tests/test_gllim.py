@@ -393,3 +393,10 @@ def test_scikit_learn_conventions(fitted):
     assert model.fit(X, y) is model
     assert isinstance(model.score(X, y), float)
     assert GLLiM(1).fit(X, y[:, :1]).predict(X).shape == (120, 1)
+
+
+def test_gllim_is_importable_from_the_package():
+    import hri_workbench as hw
+    from hri_workbench.regression.gllim import GLLiM as Direct
+
+    assert hw.regression.GLLiM is Direct

@@ -18,6 +18,7 @@ afterwards), so the scene never holds more than one head; work is split over pro
 from __future__ import annotations
 
 import os
+import sys
 import tempfile
 from collections.abc import Iterator
 from concurrent.futures import ProcessPoolExecutor
@@ -119,6 +120,22 @@ def _background(size: int, colours: np.ndarray, shapes: np.ndarray) -> np.ndarra
     return img
 
 
+def _import_pybullet():
+    """Import pybullet without the build-time line it prints on file descriptor 2."""
+    if "pybullet" in sys.modules:
+        return sys.modules["pybullet"]
+    sys.stderr.flush()
+    saved, devnull = os.dup(2), os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, 2)
+        import pybullet
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+        os.close(devnull)
+    return pybullet
+
+
 class HeadRenderer:
     """A pybullet DIRECT client that renders the heads of a list of identities.
 
@@ -130,7 +147,7 @@ class HeadRenderer:
     """
 
     def __init__(self, identities: list[HeadIdentity], image_size: int = 64):
-        import pybullet as p
+        p = _import_pybullet()
 
         if not 16 <= image_size <= 512:
             raise ValueError(f"image_size must be in [16, 512], got {image_size}")
