@@ -102,3 +102,16 @@ def test_deep_regressor_input_errors(heads):
 def test_mean_pose_baseline_predicts_the_frontal_pose():
     base = mean_pose_baseline().fit(np.zeros((4, 1)), np.ones((4, 3)))
     assert np.array_equal(base.predict(np.zeros((2, 1))), np.zeros((2, 3)))
+
+
+def test_the_same_seed_gives_the_same_network_whatever_ran_before(heads):
+    def fitted_weights():
+        reg = DeepRegressor(TINY, TrainConfig(max_epochs=1, batch_size=16, progress=False))
+        reg.fit(heads.images[:40], heads.pose[:40])
+        return [p.detach().clone() for p in reg.net_.parameters()]
+
+    first = fitted_weights()
+    torch.rand(17)  # the global generator moves on; the estimator must not depend on it
+    np.random.rand(3)  # noqa: NPY002
+    second = fitted_weights()
+    assert all(torch.equal(a, b) for a, b in zip(first, second, strict=True))

@@ -16,6 +16,7 @@ import torch
 from sklearn.base import BaseEstimator, RegressorMixin
 from sklearn.dummy import DummyRegressor
 
+from ..profiles import seed_everything
 from .backbones import BackboneConfig, build_backbone
 from .pretraining import load_pretrained
 from .training import TrainConfig, fit, predict
@@ -92,6 +93,7 @@ class DeepRegressor(RegressorMixin, BaseEstimator):
             backbone, output_dim=y.shape[1], input_size=X.shape[1], in_channels=X.shape[3]
         )
         train = self.train or TrainConfig()
+        seed_everything(train.seed)  # the initial weights of BN, REG and anything not pretrained
         net = build_backbone(cfg)
         if self.pretrained is not None:
             load_pretrained(net, self.pretrained)
