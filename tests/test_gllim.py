@@ -400,3 +400,73 @@ def test_gllim_is_importable_from_the_package():
     from hri_workbench.regression.gllim import GLLiM as Direct
 
     assert hw.regression.GLLiM is Direct
+
+
+# --------------------------------------------------------------------------------- invariances
+
+
+@pytest.mark.parametrize("covariance_type", COVARIANCE_TYPES)
+def test_predictions_do_not_depend_on_the_order_of_the_training_rows(covariance_type):
+    # An explicit μ⁽⁰⁾ (permuted with the rows) keeps K-means randomness out of the comparison;
+    # tol=0 runs the same number of iterations on both, so only summation order differs.
+    rng = np.random.default_rng(21)
+    X, y, z, _ = sample_gllim(rng, K=3, D=6, L=2, N=400, sep=2.0)
+    X_new = X[:50] + 0.05 * rng.normal(size=(50, 6))
+    X, y, z = X[50:], y[50:], z[50:]
+    init = 0.7 * np.eye(3)[z] + 0.3 * rng.uniform(size=(len(z), 3))
+    perm = rng.permutation(len(z))
+    params = dict(n_components=3, covariance_type=covariance_type, max_iter=15, tol=0.0)
+    a = GLLiM(init=init, **params).fit(X, y)
+    b = GLLiM(init=init[perm], **params).fit(X[perm], y[perm])
+    assert a.n_iter_ == b.n_iter_ == 15
+    np.testing.assert_allclose(b.responsibilities_, a.responsibilities_[perm], atol=1e-8)
+    np.testing.assert_allclose(b.predict(X_new), a.predict(X_new), rtol=1e-8, atol=1e-8)
+    np.testing.assert_allclose(b.log_likelihood_, a.log_likelihood_, rtol=1e-10)
+
+
+@pytest.mark.parametrize("covariance_type", ["iso", "diag"])
+def test_one_component_inverts_noiseless_linear_data_exactly(covariance_type):
+    # x = A y + b with no noise: Σ → reg_covar, and E[y | x] = (AᵀA)⁻¹Aᵀ(x − b) + O(reg_covar).
+    rng = np.random.default_rng(22)
+    D, L, N = 6, 2, 50
+    A, b = rng.normal(size=(D, L)), rng.normal(size=D)
+    y = rng.normal(size=(N, L)) * [1.0, 2.0] + [0.5, -1.0]
+    X = y @ A.T + b
+    model = GLLiM(1, covariance_type=covariance_type, reg_covar=1e-10).fit(X, y)
+    np.testing.assert_allclose(model.A_[0], A, rtol=1e-8, atol=1e-9)
+    np.testing.assert_allclose(model.b_[0], b, rtol=1e-8, atol=1e-9)
+    np.testing.assert_allclose(model.predict(X), y, atol=1e-6)
+    y_new = rng.normal(size=(20, L)) * 3.0  # held out, also outside the training cloud
+    np.testing.assert_allclose(model.predict(y_new @ A.T + b), y_new, atol=1e-6)
+
+
+@pytest.mark.parametrize("covariance_type", COVARIANCE_TYPES)
+def test_forward_density_is_the_numerical_bayes_inversion_of_the_inverse_model(covariance_type):
+    # p(y | x) ∝ Σ_k π_k N(y; c_k, Γ_k) N(x; A_k y + b_k, Σ_k), integrated over a fine grid of y
+    # (L = 1): its normaliser is p(x) = Σ_k π*_k N(x; c*_k, Γ*_k) and its mean is predict(x).
+    rng = np.random.default_rng(23)
+    X, y, _, _ = sample_gllim(rng, K=2, D=2, L=1, N=600, sep=1.5, noise=(0.1, 0.4))
+    model = GLLiM(2, covariance_type=covariance_type, random_state=0).fit(X, y)
+    K = len(model.weights_)
+    assert K == 2
+    sd = np.sqrt(model.covariances_[:, 0, 0])
+    lo, hi = np.min(model.means_[:, 0] - 15 * sd), np.max(model.means_[:, 0] + 15 * sd)
+    grid = np.linspace(lo, hi, 40001)  # spacing ≪ the posterior standard deviations
+    X_new = np.vstack([X[:4], X[:2].mean(axis=0), X.mean(axis=0) + np.array([0.5, -0.5])])
+    fp = model.forward_params_
+    p_x = np.exp(fp.log_gaussian(X_new)) @ fp.pi
+    y_hat = model.predict(X_new)
+    for i, x in enumerate(X_new):
+        joint = np.zeros_like(grid)
+        for k in range(K):
+            c, G = model.means_[k, 0], model.covariances_[k, 0, 0]
+            prior = np.exp(-0.5 * (grid - c) ** 2 / G) / np.sqrt(2 * np.pi * G)
+            S = dense_sigma(model, k)
+            diff = x - (grid[:, None] * model.A_[k, :, 0] + model.b_[k])  # (G, D)
+            maha = np.einsum("gi,ij,gj->g", diff, np.linalg.inv(S), diff)
+            lik = np.exp(-0.5 * maha) / np.sqrt(np.linalg.det(2 * np.pi * S))
+            joint += model.weights_[k] * prior * lik
+        norm = np.trapezoid(joint, grid)
+        mean = np.trapezoid(grid * joint, grid) / norm
+        np.testing.assert_allclose(norm, p_x[i], rtol=1e-6)
+        np.testing.assert_allclose(mean, y_hat[i, 0], rtol=1e-6, atol=1e-6)
