@@ -66,6 +66,7 @@ from .backbones import BackboneConfig, RegressionNet, build_backbone
 from .gllim import GLLiM
 from .pretraining import load_pretrained
 from .training import TrainConfig, fit, predict
+from .vanilla import _check_images  # the same uint8 (N, S, S, C) check as DeepRegressor
 
 __all__ = [
     "HISTORY_COLUMNS",
@@ -390,15 +391,6 @@ def inverse_regression_loss(phi: torch.Tensor, y, posteriors, A, b, precision) -
 
 # --------------------------------------------------------------------------------------------
 # helpers of the estimator
-
-
-def _check_images(X, name: str) -> np.ndarray:
-    X = np.asarray(X)
-    if X.ndim != 4 or X.shape[1] != X.shape[2] or X.dtype != np.uint8:
-        raise ValueError(
-            f"{name} must be uint8 images of shape (N, S, S, C), got {X.dtype} {X.shape}"
-        )
-    return X
 
 
 def _check_targets(y, n: int, name: str) -> np.ndarray:
