@@ -13,7 +13,8 @@ venv:
 
 ## lab: JupyterLab on notebooks/, bound to 127.0.0.1
 lab: venv
-	$(BIN)/jupyter lab --notebook-dir=notebooks --ServerApp.ip=127.0.0.1 --no-browser
+	$(BIN)/jupyter lab --notebook-dir=notebooks --ServerApp.ip=127.0.0.1 --no-browser \
+	  $(if $(filter 0,$(shell id -u)),--allow-root)  # root in containers and CI machines
 
 ## reproduce: execute every notebook headlessly in the class profile into reports/
 reproduce: venv
