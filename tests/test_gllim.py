@@ -470,3 +470,14 @@ def test_forward_density_is_the_numerical_bayes_inversion_of_the_inverse_model(c
         mean = np.trapezoid(grid * joint, grid) / norm
         np.testing.assert_allclose(norm, p_x[i], rtol=1e-6)
         np.testing.assert_allclose(mean, y_hat[i, 0], rtol=1e-6, atol=1e-6)
+
+
+def test_blas_thread_setting_does_not_change_the_fit():
+    rng = np.random.default_rng(3)
+    y = rng.normal(size=(300, 2))
+    X = y @ rng.normal(size=(2, 12)) + 0.1 * rng.normal(size=(300, 12))
+    kw = dict(n_components=3, covariance_type="diag", random_state=0)
+    one = GLLiM(blas_threads=1, **kw).fit(X, y)
+    free = GLLiM(blas_threads=None, **kw).fit(X, y)
+    np.testing.assert_allclose(one.predict(X), free.predict(X), rtol=1e-8, atol=1e-10)
+    assert one.get_params()["blas_threads"] == 1
