@@ -53,7 +53,7 @@ from sklearn.svm import SVR
 from sklearn.utils.validation import check_is_fitted
 
 from .gllim import GLLiM
-from .training import images_to_tensor
+from .training import check_uint8_images, images_to_tensor
 
 __all__ = [
     "SVR_DEFAULTS",
@@ -78,20 +78,6 @@ SVR_SEARCH_C: tuple[float, ...] = (10.0, 100.0, 1000.0)
 
 _CHUNK = 512  # images converted to grey and resized at once by HOGPyramid (bounds the memory)
 _PROGRESS_MIN = 2000  # progress="auto" shows a bar from this many images on
-
-
-def _check_uint8_images(X, name: str = "images") -> np.ndarray:
-    if isinstance(X, torch.Tensor):
-        raise ValueError(f"{name} must be a uint8 numpy array (N, H, W, C), got a torch tensor")
-    X = np.asarray(X)
-    if X.dtype != np.uint8 or X.ndim != 4:
-        raise ValueError(
-            f"{name} must be uint8 images of shape (N, H, W, C), got dtype {X.dtype} and shape "
-            f"{X.shape}"
-        )
-    if X.shape[0] == 0:
-        raise ValueError(f"{name} holds no images (shape {X.shape})")
-    return X
 
 
 def _pair(value, name: str) -> tuple[int, int]:
@@ -241,7 +227,7 @@ class HOGPyramid(TransformerMixin, BaseEstimator):
 
     def fit(self, X, y=None):
         """Check the parameters and record the image shape (nothing is learnt)."""
-        X = _check_uint8_images(X, "X")
+        X = check_uint8_images(X, "X")
         if X.shape[3] != 3:
             raise ValueError(f"X must hold RGB images (N, H, W, 3), got shape {X.shape}")
         levels, o, ppc, cpb = self._checked_params()
@@ -271,7 +257,7 @@ class HOGPyramid(TransformerMixin, BaseEstimator):
         from skimage.transform import resize
 
         check_is_fitted(self, "n_features_out_")
-        X = _check_uint8_images(X, "X")
+        X = check_uint8_images(X, "X")
         if tuple(X.shape[1:]) != self.image_shape_:
             raise ValueError(
                 f"X has images of shape {tuple(X.shape[1:])}, but this HOGPyramid was fitted on "
@@ -367,7 +353,7 @@ class CNNFeatures(TransformerMixin, BaseEstimator):
         return net
 
     def _check_X(self, X, net) -> np.ndarray:
-        X = _check_uint8_images(X, "X")
+        X = check_uint8_images(X, "X")
         cfg = getattr(net, "config", None)
         if cfg is not None:
             expected = (cfg.input_size, cfg.input_size, cfg.in_channels)

@@ -66,7 +66,7 @@ from .backbones import BackboneConfig, RegressionNet, build_backbone
 from .gllim import GLLiM
 from .pretraining import load_pretrained
 from .training import TrainConfig, fit, predict
-from .vanilla import _check_images  # the same uint8 (N, S, S, C) check as DeepRegressor
+from .vanilla import _check_images  # the square uint8 check shared with DeepRegressor
 
 __all__ = [
     "HISTORY_COLUMNS",

@@ -232,6 +232,26 @@ def _check_images(images: Any, name: str) -> int:
     )
 
 
+def check_uint8_images(X: Any, name: str = "images", *, square: bool = False) -> np.ndarray:
+    """``X`` as a non-empty uint8 numpy array of images (N, H, W, C), square when asked.
+
+    The input check of the estimators that take images (DeepRegressor, DeepInverseRegressor, the
+    baselines' transformers); raises ValueError naming ``name``, its dtype and shape.
+    """
+    if isinstance(X, torch.Tensor):
+        raise ValueError(f"{name} must be a uint8 numpy array (N, H, W, C), got a torch tensor")
+    X = np.asarray(X)
+    layout = "(N, S, S, C)" if square else "(N, H, W, C)"
+    if X.dtype != np.uint8 or X.ndim != 4 or (square and X.shape[1] != X.shape[2]):
+        raise ValueError(
+            f"{name} must be uint8 images of shape {layout}, got dtype {X.dtype} and shape "
+            f"{X.shape}"
+        )
+    if X.shape[0] == 0:
+        raise ValueError(f"{name} holds no images (shape {X.shape})")
+    return X
+
+
 def images_to_tensor(images: np.ndarray | torch.Tensor) -> torch.Tensor:
     """The network input of a batch of images.
 

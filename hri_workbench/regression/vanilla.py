@@ -19,7 +19,7 @@ from sklearn.dummy import DummyRegressor
 from ..profiles import seed_everything
 from .backbones import BackboneConfig, build_backbone
 from .pretraining import load_pretrained
-from .training import TrainConfig, fit, predict
+from .training import TrainConfig, check_uint8_images, fit, predict
 
 __all__ = ["DeepRegressor", "mean_pose_baseline"]
 
@@ -30,12 +30,7 @@ def mean_pose_baseline(n_outputs: int = 3) -> DummyRegressor:
 
 
 def _check_images(X, name: str) -> np.ndarray:
-    X = np.asarray(X)
-    if X.ndim != 4 or X.shape[1] != X.shape[2] or X.dtype != np.uint8:
-        raise ValueError(
-            f"{name} must be uint8 images of shape (N, S, S, C), got {X.dtype} {X.shape}"
-        )
-    return X
+    return check_uint8_images(X, name, square=True)
 
 
 class DeepRegressor(RegressorMixin, BaseEstimator):
