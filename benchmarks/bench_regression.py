@@ -4,7 +4,9 @@
 
 Prints images per second for rendering synthetic heads at 64×64 and 224×224 (one process and
 all cores), and for training steps (forward, backward, Adam) of VGG-16 and ResNet-50 at the
-profile's width and image size, fine-tuning everything or from the Table 6.1 baseline depth.
+profile's width and image size, fine-tuning everything or from the Table 6.1 baseline depth;
+then whole epochs of ``training.fit`` (uint8 images, mirroring) with and without the frozen
+prefix computed once (``TrainConfig.prefix_cache_mb``), as a ratio.
 """
 
 from __future__ import annotations
@@ -12,10 +14,12 @@ from __future__ import annotations
 import sys
 import time
 
+import numpy as np
 import torch
 
 import hri_workbench as hw
 from hri_workbench.regression.backbones import BackboneConfig, build_backbone
+from hri_workbench.regression.training import TrainConfig, fit
 
 
 def render_rate(n: int, size: int, workers: int) -> float:
@@ -53,6 +57,21 @@ def train_rate(
     return steps * batch / (time.perf_counter() - start)
 
 
+def fit_rate(arch: str, width: float, size: int, cache_mb: float, n: int = 1024) -> float:
+    """Images per second of whole ``fit`` calls (8 epochs, mirroring, batch 64): computing the
+    prefix once costs two forward passes (the images and their mirror images), so the gain grows
+    with the number of epochs."""
+    rng = np.random.default_rng(0)
+    X = rng.integers(0, 256, (n, size, size, 3), dtype=np.uint8)
+    y = rng.normal(size=(n, 3)).astype(np.float32)
+    net = build_backbone(BackboneConfig(arch=arch, width=width, input_size=size))
+    cfg = TrainConfig(
+        batch_size=64, max_epochs=8, mirror=True, progress=False, prefix_cache_mb=cache_mb
+    )
+    hist = fit(net, (X, y), None, cfg, mirror_targets=hw.data.faces.pose_mirror_targets)
+    return 8 * n / hist.total_seconds
+
+
 def main() -> None:
     profile = hw.profile(sys.argv[1] if len(sys.argv) > 1 else None)
     hw.seed_everything(0)
@@ -72,6 +91,14 @@ def main() -> None:
         print(
             f"  {arch:9s} {full:7.0f} images/s training every block, "
             f"{base:7.0f} from the Table 6.1 depth"
+        )
+    print("8 fit() epochs from the Table 6.1 depth (prefix computation included):")
+    for arch in ("vgg16", "resnet50"):
+        plain = fit_rate(arch, R.width, R.image_size, 0.0)
+        cached = fit_rate(arch, R.width, R.image_size, 2048.0)
+        print(
+            f"  {arch:9s} {plain:7.0f} images/s through the whole net, {cached:7.0f} on the "
+            f"cached frozen prefix ({cached / plain:.2f}×)"
         )
 
 

@@ -514,6 +514,34 @@ class RegressionNet(nn.Module):
         """Regression output, (N, output_dim)."""
         return self.reg(self.bn(self.features(x)))
 
+    # -- the frozen prefix (computed once by training.prefix_features) ----------------------
+
+    @property
+    def has_frozen_prefix(self) -> bool:
+        """Whether some blocks are frozen (``finetune_from`` above CB¹)."""
+        return bool(self._frozen)
+
+    def prefix_forward(self, x: torch.Tensor) -> torch.Tensor:
+        """The output of the frozen blocks (always in eval mode) for an input batch."""
+        self._check_input(x)
+        for name in self._frozen:
+            x = getattr(self, name)(x)
+        return x
+
+    def features_from_prefix(self, h: torch.Tensor) -> torch.Tensor:
+        """:meth:`features` from the frozen blocks' output ``h``:
+        ``features(x) == features_from_prefix(prefix_forward(x))``."""
+        for name, block in self.blocks().items():
+            if name in ("bn", "reg"):
+                break
+            if name not in self._frozen:
+                h = block(h)
+        return h
+
+    def forward_from_prefix(self, h: torch.Tensor) -> torch.Tensor:
+        """:meth:`forward` from the frozen blocks' output ``h``."""
+        return self.reg(self.bn(self.features_from_prefix(h)))
+
     def extra_repr(self) -> str:
         cfg = self.config
         return (

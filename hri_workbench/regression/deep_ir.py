@@ -65,7 +65,7 @@ from ..profiles import seed_everything
 from .backbones import BackboneConfig, RegressionNet, build_backbone
 from .gllim import GLLiM
 from .pretraining import load_pretrained
-from .training import TrainConfig, fit, predict
+from .training import PrefixFeatures, TrainConfig, fit, predict, prefix_features
 from .vanilla import _check_images  # the square uint8 check shared with DeepRegressor
 
 __all__ = [
@@ -254,6 +254,20 @@ class DeepIRNet(nn.Module):
         """x = φ(i; w), shape (N, out_dim)."""
         return self.bn(self.proj(self.backbone.features(x)))
 
+    @property
+    def has_frozen_prefix(self) -> bool:
+        """Whether the backbone has frozen blocks (see :func:`~.training.prefix_features`)."""
+        return self.backbone.has_frozen_prefix
+
+    def prefix_forward(self, x: torch.Tensor) -> torch.Tensor:
+        """The output of the backbone's frozen blocks."""
+        return self.backbone.prefix_forward(x)
+
+    def forward_from_prefix(self, h: torch.Tensor) -> torch.Tensor:
+        """φ from the frozen blocks' output ``h``:
+        ``forward(x) == forward_from_prefix(prefix_forward(x))``."""
+        return self.bn(self.proj(self.backbone.features_from_prefix(h)))
+
     def trainable_parameters(self) -> list[nn.Parameter]:
         """The parameters the M-network step optimises (those with ``requires_grad``)."""
         return [p for p in self.parameters() if p.requires_grad]
@@ -302,16 +316,19 @@ class DeepIRNet(nn.Module):
 
 
 def _trunk_features(net: DeepIRNet, images, batch_size: int = _FEATURE_BATCH) -> np.ndarray:
-    """Trunk features (N, feature_dim) in eval mode without gradients; restores the mode."""
+    """Trunk features (N, feature_dim) in eval mode without gradients; restores the mode.
+    ``images`` may be :class:`~.training.PrefixFeatures` of the backbone's frozen blocks."""
     from .training import images_to_tensor
+
+    def trunk(s: int) -> torch.Tensor:
+        if isinstance(images, PrefixFeatures):
+            return net.backbone.features_from_prefix(images.features[s : s + batch_size])
+        return net.trunk_features(images_to_tensor(images[s : s + batch_size]))
 
     was_training = net.training
     net.eval()
     with torch.no_grad():
-        out = [
-            net.trunk_features(images_to_tensor(images[s : s + batch_size])).numpy()
-            for s in range(0, len(images), batch_size)
-        ]
+        out = [trunk(s).numpy() for s in range(0, len(images), batch_size)]
     net.train(was_training)
     return np.concatenate(out)
 
@@ -606,14 +623,27 @@ def fit_deep_ir(
             f"the PCA initialisation needs at least proj_dim = {net.out_dim} training images, "
             f"got {len(images)}; lower proj_dim"
         )
-    pca_images = images
+    # the frozen blocks' outputs, once for all the M-network steps and feature extractions
+    # (training.prefix_features: same results, a fraction of the FLOPs)
+    budget = config.network.prefix_cache_mb * 2**20
+    train_in = (budget > 0 and prefix_features(net, images, max_bytes=budget)) or images
+    val_in = val_images
+    if val_images is not None and isinstance(train_in, PrefixFeatures):
+        val_in = prefix_features(net, val_images, max_bytes=budget - train_in.nbytes) or val_images
+
+    pca_images = train_in
     if config.pca_max_images is not None and config.pca_max_images < len(images):
         if config.pca_max_images < net.out_dim:
             raise ValueError(
                 f"pca_max_images = {config.pca_max_images} is smaller than proj_dim = {net.out_dim}"
             )
         rng = np.random.default_rng(config.seed)
-        pca_images = images[np.sort(rng.choice(len(images), config.pca_max_images, False))]
+        subset = np.sort(rng.choice(len(images), config.pca_max_images, False))
+        pca_images = (
+            PrefixFeatures(train_in.features[subset])
+            if isinstance(train_in, PrefixFeatures)
+            else images[subset]
+        )
     pca = net.init_projection(pca_images)
 
     # b. μ⁽⁰⁾: K-means then a GMM on the (standardised) targets (end of §4.4)
@@ -661,7 +691,7 @@ def fit_deep_ir(
             step = dataclasses.replace(config.network, seed=(config.network.seed + t) % 2**32)
             hist = fit(
                 net,
-                (images, targets.astype(np.float32)),
+                (train_in, targets.astype(np.float32)),
                 None,
                 step,
                 sample_weights=(weights / weights.mean()).astype(np.float32),
@@ -669,12 +699,12 @@ def fit_deep_ir(
             net_loss = float(hist.epochs[-1]["train_loss"])
 
         # θ-step on the new features (the E/M steps of iteration t + 1), then evaluation
-        x = _features(net, images)
+        x = _features(net, train_in)
         frozen = frozen_at(t)
         model, mu = theta_step(x, frozen, mu0 if model is None else model.responsibilities_)
         val_mae = math.nan
         if val_images is not None:
-            val_mae = mae(model, _features(net, val_images), val_y)
+            val_mae = mae(model, _features(net, val_in), val_y)
         rows.append(
             {
                 "iteration": t,

@@ -11,7 +11,13 @@ validate, and stop early; finally restore the weights of the best epoch.
   component (landmark-wise rₙ, §5.3.1);
 - :func:`images_to_tensor` — uint8 images ``(N, H, W, C)`` to the network's float input;
 - :func:`fit` — the loop; returns a :class:`History`;
-- :func:`predict`, :func:`evaluate_mse` — inference in mini-batches.
+- :func:`predict`, :func:`evaluate_mse` — inference in mini-batches;
+- :func:`prefix_features`, :class:`PrefixFeatures` — the outputs of a network's frozen blocks,
+  computed once: when the blocks below ``finetune_from`` are frozen (CB¹–CB⁴ in the thesis's
+  VGG-16 baseline, Table 6.1) they are in eval mode and never change, so every epoch would
+  recompute the same activations. :func:`fit` computes them once (the mirrored images' too) and
+  trains the rest of the network on them — the same updates, about five times faster on a CPU
+  (``benchmarks/bench_regression.py``).
 """
 
 from __future__ import annotations
@@ -35,11 +41,13 @@ __all__ = [
     "PIXEL_MEAN",
     "PIXEL_STD",
     "History",
+    "PrefixFeatures",
     "TrainConfig",
     "evaluate_mse",
     "fit",
     "images_to_tensor",
     "predict",
+    "prefix_features",
     "weighted_l2",
 ]
 
@@ -96,6 +104,11 @@ class TrainConfig:
         Seeds :func:`~hri_workbench.profiles.seed_everything`, the shuffling and the coin flips.
     progress : bool
         Show a progress bar over epochs.
+    prefix_cache_mb : float
+        Memory (MiB) that :func:`fit` may spend on the outputs of the model's frozen prefix
+        (:func:`prefix_features`), computed once instead of every epoch; when they would take
+        more, or with 0, the images go through the whole network at every step. Not a thesis
+        setting: it changes the speed, not the updates.
     """
 
     optimizer: str = "adam"  # §5.4 (chapter 5's baselines), §6.3 for the alternatives
@@ -110,6 +123,7 @@ class TrainConfig:
     mirror: bool = False  # §5.4 mirrors the training images
     seed: int = 0
     progress: bool = True
+    prefix_cache_mb: float = 2048.0
 
     def __post_init__(self) -> None:
         if not isinstance(self.optimizer, str) or self.optimizer.lower() not in OPTIMIZERS:
@@ -140,6 +154,11 @@ class TrainConfig:
             raise ValueError(f"seed must be an integer, got {self.seed!r}")
         if not 0 <= self.seed < 2**32:
             raise ValueError(f"seed must be in [0, 2**32), got {self.seed}")
+        if not _is_real(self.prefix_cache_mb) or not 0 <= self.prefix_cache_mb < math.inf:
+            raise ValueError(
+                "prefix_cache_mb must be a non-negative finite number, got "
+                f"{self.prefix_cache_mb!r}"
+            )
 
     def lr_at(self, epoch: int) -> float:
         """Learning rate of epoch ``epoch`` (1-based) under the step decay."""
@@ -171,12 +190,15 @@ class History:
         Whether the patience ran out before ``max_epochs`` epochs.
     total_seconds : float
         Wall-clock time of the whole call.
+    prefix_cached : bool
+        Whether the training ran on the frozen prefix's outputs (:func:`prefix_features`).
     """
 
     epochs: list[dict[str, float]] = field(default_factory=list)
     best_epoch: int | None = None
     stopped_early: bool = False
     total_seconds: float = 0.0
+    prefix_cached: bool = False
 
     @property
     def best_val_loss(self) -> float:
@@ -212,6 +234,8 @@ class History:
 
 def _check_images(images: Any, name: str) -> int:
     """Validate images without converting them; return their number."""
+    if isinstance(images, PrefixFeatures):
+        return len(images)
     if isinstance(images, np.ndarray):
         if images.dtype != np.uint8 or images.ndim != 4:
             raise ValueError(
@@ -227,9 +251,116 @@ def _check_images(images: Any, name: str) -> int:
             )
         return images.shape[0]
     raise ValueError(
-        f"{name} must be a uint8 numpy array (N, H, W, C) or a float torch tensor (N, C, H, W), "
-        f"got {type(images).__name__}"
+        f"{name} must be a uint8 numpy array (N, H, W, C), a float torch tensor (N, C, H, W) or "
+        f"PrefixFeatures, got {type(images).__name__}"
     )
+
+
+# --------------------------------------------------------------------------------------------
+# the frozen prefix, computed once
+
+
+@dataclass(frozen=True)
+class PrefixFeatures:
+    """A model's frozen-prefix outputs for a set of images: what its trainable part sees.
+
+    Made by :func:`prefix_features`; accepted wherever images are (:func:`fit`,
+    :func:`predict`, :func:`evaluate_mse`) for the model that made them, whose
+    ``forward_from_prefix`` then runs the rest of the network.
+
+    Attributes
+    ----------
+    features : torch.Tensor, shape (N, ...)
+        float32 outputs of the frozen blocks for the images.
+    mirrored : torch.Tensor or None
+        The same for the horizontally flipped images (for :func:`fit`'s mirroring), or None.
+    """
+
+    features: torch.Tensor
+    mirrored: torch.Tensor | None = None
+
+    def __post_init__(self) -> None:
+        if self.mirrored is not None and self.mirrored.shape != self.features.shape:
+            raise ValueError(
+                f"mirrored features have shape {tuple(self.mirrored.shape)}, features "
+                f"{tuple(self.features.shape)}"
+            )
+
+    def __len__(self) -> int:
+        return int(self.features.shape[0])
+
+    @property
+    def nbytes(self) -> int:
+        """Memory held, in bytes."""
+        m = 0 if self.mirrored is None else self.mirrored.nelement() * self.mirrored.element_size()
+        return self.features.nelement() * self.features.element_size() + m
+
+
+def has_frozen_prefix(model: nn.Module) -> bool:
+    """Whether ``model`` exposes a non-empty frozen prefix (``prefix_forward`` and
+    ``forward_from_prefix``, as :class:`~.backbones.RegressionNet` and
+    :class:`~.deep_ir.DeepIRNet` do)."""
+    return bool(getattr(model, "has_frozen_prefix", False)) and hasattr(
+        model, "forward_from_prefix"
+    )
+
+
+def prefix_features(
+    model: nn.Module,
+    images: np.ndarray | torch.Tensor,
+    *,
+    mirror: bool = False,
+    batch_size: int = 256,
+    max_bytes: float | None = None,
+) -> PrefixFeatures | None:
+    """The outputs of ``model``'s frozen blocks for ``images``, computed once (no gradients).
+
+    The frozen blocks (below ``finetune_from``) are always in eval mode and have no trainable
+    parameter, so their outputs are a fixed function of the image: training the rest of the
+    network on them gives the same updates as running the whole network at every step.
+
+    Parameters
+    ----------
+    model : torch.nn.Module
+        A model with ``has_frozen_prefix``, ``prefix_forward(x)`` and ``forward_from_prefix(h)``.
+    images : uint8 array (N, H, W, C) or float tensor (N, C, H, W)
+    mirror : bool
+        Also compute the outputs for the horizontally flipped images (``PrefixFeatures.mirrored``).
+    max_bytes : float, optional
+        Return None instead when the result would take more memory than this.
+
+    Returns
+    -------
+    PrefixFeatures or None
+        None when the model has no frozen prefix or the budget is exceeded.
+    """
+    n = _check_images(images, "images")
+    if isinstance(images, PrefixFeatures):
+        return images
+    if not has_frozen_prefix(model) or n == 0:
+        return None
+    device = _device(model)
+
+    def run(idx: torch.Tensor, flip: bool) -> torch.Tensor:
+        x = _batch(images, idx)
+        if flip:
+            x = x.flip(-1)
+        # channels-last input: 1.3–1.5× faster convolutions on CPU here (oneDNN), same values
+        # to float rounding (~1e-6)
+        x = x.to(device).contiguous(memory_format=torch.channels_last)
+        return model.prefix_forward(x).contiguous().cpu()
+
+    with torch.no_grad():
+        first = run(torch.arange(1), False)
+        if max_bytes is not None:
+            need = first.nelement() * first.element_size() * n * (2 if mirror else 1)
+            if need > max_bytes:
+                return None
+        out = {False: [], True: []}
+        for flip in (False, True) if mirror else (False,):
+            for start in range(0, n, batch_size):
+                out[flip].append(run(torch.arange(start, min(start + batch_size, n)), flip))
+    return PrefixFeatures(torch.cat(out[False]), torch.cat(out[True]) if mirror else None)
 
 
 def check_uint8_images(X: Any, name: str = "images", *, square: bool = False) -> np.ndarray:
@@ -362,9 +493,18 @@ def _as_pair(data: Any, name: str) -> tuple[Any, torch.Tensor]:
 
 
 def _batch(images: Any, idx: torch.Tensor) -> torch.Tensor:
+    if isinstance(images, PrefixFeatures):
+        return images.features[idx]
     if isinstance(images, np.ndarray):
         return images_to_tensor(images[idx.numpy()])
     return images[idx]
+
+
+def _forward(model: nn.Module, images: Any, x: torch.Tensor) -> torch.Tensor:
+    """The model on a mini-batch ``x`` of ``images`` (the rest of it for prefix features)."""
+    if isinstance(images, PrefixFeatures):
+        return model.forward_from_prefix(x)
+    return model(x)
 
 
 def _build_optimizer(params: list[nn.Parameter], config: TrainConfig) -> torch.optim.Optimizer:
@@ -403,7 +543,7 @@ def evaluate_mse(model: nn.Module, data: tuple[Any, Any], batch_size: int = 256)
     with torch.no_grad():
         for start in range(0, n, batch_size):
             idx = torch.arange(start, min(start + batch_size, n))
-            pred = model(_batch(images, idx).to(device))
+            pred = _forward(model, images, _batch(images, idx).to(device))
             if pred.shape != (len(idx), d):
                 raise ValueError(
                     f"model output has shape {tuple(pred.shape)} but targets have shape "
@@ -437,7 +577,7 @@ def predict(
     with torch.no_grad():
         for start in range(0, n, batch_size):
             idx = torch.arange(start, min(start + batch_size, n))
-            out.append(model(_batch(images, idx).to(device)).cpu())
+            out.append(_forward(model, images, _batch(images, idx).to(device)).cpu())
     model.train(was_training)
     if not out:
         raise ValueError("images holds no samples")
@@ -470,7 +610,9 @@ def fit(
         buffers, still update in train mode).
     train, val : (images, targets)
         Images as accepted by :func:`images_to_tensor` — uint8 arrays stay uint8 and are
-        converted one mini-batch at a time — and targets (N, D) floats. Without ``val`` the model
+        converted one mini-batch at a time — or :class:`PrefixFeatures` of this model, and
+        targets (N, D) floats. When the model has frozen blocks, their outputs are computed once
+        (:func:`prefix_features`, within ``config.prefix_cache_mb``). Without ``val`` the model
         trains for ``config.max_epochs`` and keeps its last weights.
     config : TrainConfig
     loss : callable, optional
@@ -523,6 +665,11 @@ def fit(
     n, d = targets.shape
     if val is not None:
         val = _as_pair(val, "val")
+    if isinstance(images, PrefixFeatures) and config.mirror and images.mirrored is None:
+        raise ValueError(
+            "config.mirror is True but the training PrefixFeatures hold no mirrored features: "
+            "make them with prefix_features(..., mirror=True)"
+        )
     if config.mirror and mirror_targets is None:
         raise ValueError(
             "config.mirror is True but mirror_targets is None: mirroring needs the dataset's rule "
@@ -543,12 +690,23 @@ def fit(
     if not params:
         raise ValueError("model has no parameter with requires_grad=True: nothing to train")
 
+    # the frozen blocks' outputs, once (same updates, fewer FLOPs); within the memory budget
+    budget = config.prefix_cache_mb * 2**20
+    if budget > 0 and not isinstance(images, PrefixFeatures):
+        cached = prefix_features(model, images, mirror=config.mirror, max_bytes=budget)
+        if cached is not None:
+            images = cached
+            budget -= cached.nbytes
+            if val is not None and not isinstance(val[0], PrefixFeatures):
+                val_cached = prefix_features(model, val[0], max_bytes=budget)
+                val = val if val_cached is None else (val_cached, val[1])
+
     seed_everything(int(config.seed))
     gen = torch.Generator().manual_seed(int(config.seed))
     device = _device(model)
     optimizer = _build_optimizer(params, config)
 
-    history = History()
+    history = History(prefix_cached=isinstance(images, PrefixFeatures))
     best_loss, best_state, bad_epochs = math.inf, None, 0
     bar = tqdm(range(1, config.max_epochs + 1), desc="epochs", disable=not config.progress)
     for epoch in bar:
@@ -576,7 +734,10 @@ def fit(
             if config.mirror:  # §5.4: flip each sample with probability 1/2
                 flip = torch.rand(len(idx), generator=gen) < 0.5
                 if flip.any():
-                    x[flip] = x[flip].flip(-1)
+                    if isinstance(images, PrefixFeatures):
+                        x[flip] = images.mirrored[idx[flip]]
+                    else:
+                        x[flip] = x[flip].flip(-1)
                     mirrored = _float_tensor(mirror_targets(y[flip].clone()))
                     if mirrored.shape != (int(flip.sum()), d):
                         raise ValueError(
@@ -589,7 +750,7 @@ def fit(
             x, y = x.to(device), y.to(device)
             w = None if w is None else w.to(device)
 
-            batch_loss = loss_fn(model(x), y, w)
+            batch_loss = loss_fn(_forward(model, images, x), y, w)
             if not isinstance(batch_loss, torch.Tensor) or batch_loss.ndim != 0:
                 raise ValueError(
                     f"loss must return a scalar tensor, got {type(batch_loss).__name__}"

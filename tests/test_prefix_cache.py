@@ -1,0 +1,132 @@
+"""The frozen prefix computed once (training.prefix_features) changes the speed, not the result."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+import torch
+
+from hri_workbench.data.faces import pose_mirror_targets
+from hri_workbench.regression.backbones import BackboneConfig, build_backbone
+from hri_workbench.regression.deep_ir import DeepInverseRegressor, DeepIRConfig, DeepIRNet
+from hri_workbench.regression.training import (
+    PrefixFeatures,
+    TrainConfig,
+    fit,
+    predict,
+    prefix_features,
+)
+
+
+def images(n: int, seed: int) -> np.ndarray:
+    return np.random.default_rng(seed).integers(0, 256, (n, 32, 32, 3), dtype=np.uint8)
+
+
+def net(seed: int = 0, finetune_from: str = "CB4", arch: str = "vgg16"):
+    torch.manual_seed(seed)
+    cfg = BackboneConfig(
+        arch=arch, width=0.0625, input_size=32, output_dim=3, finetune_from=finetune_from
+    )
+    return build_backbone(cfg)
+
+
+def targets(n: int, seed: int) -> np.ndarray:
+    return np.random.default_rng(seed).normal(size=(n, 3)).astype(np.float32)
+
+
+@pytest.mark.parametrize("arch", ["vgg16", "resnet50"])
+def test_forward_from_prefix_equals_forward(arch):
+    m = net(arch=arch, finetune_from="CB3").eval()
+    x = torch.randn(5, 3, 32, 32)
+    with torch.no_grad():
+        h = m.prefix_forward(x)
+        torch.testing.assert_close(m.forward_from_prefix(h), m(x))
+        torch.testing.assert_close(m.features_from_prefix(h), m.features(x))
+    assert m.has_frozen_prefix and not net(finetune_from="CB1").has_frozen_prefix
+
+
+def test_prefix_features_shapes_mirror_and_budget():
+    m = net()
+    X = images(10, 0)
+    pre = prefix_features(m, X, mirror=True, batch_size=4)
+    assert len(pre) == 10 and pre.mirrored.shape == pre.features.shape
+    flipped = torch.from_numpy(X[:, :, ::-1].copy())
+    from hri_workbench.regression.training import images_to_tensor
+
+    with torch.no_grad():
+        torch.testing.assert_close(
+            pre.mirrored, m.prefix_forward(images_to_tensor(flipped.numpy()))
+        )
+    assert prefix_features(m, X, max_bytes=pre.nbytes // 2 - 1) is None  # over the budget
+    assert prefix_features(net(finetune_from="CB1"), X) is None  # nothing frozen
+
+
+@pytest.mark.parametrize("mirror", [False, True])
+def test_fit_on_cached_prefix_gives_the_same_weights(mirror):
+    X, y, Xv, yv = images(48, 1), targets(48, 1), images(16, 2), targets(16, 2)
+    cfg = TrainConfig(batch_size=16, max_epochs=3, patience=2, mirror=mirror, progress=False)
+    runs = {}
+    for mb in (0.0, 64.0):
+        m = net(seed=3)
+        hist = fit(
+            m,
+            (X, y),
+            (Xv, yv),
+            dataclasses.replace(cfg, prefix_cache_mb=mb),
+            mirror_targets=pose_mirror_targets if mirror else None,
+        )
+        runs[mb] = (m, hist)
+    (a, ha), (b, hb) = runs[0.0], runs[64.0]
+    assert not ha.prefix_cached and hb.prefix_cached
+    assert ha.best_epoch == hb.best_epoch
+    np.testing.assert_allclose(
+        [e["val_loss"] for e in ha.epochs], [e["val_loss"] for e in hb.epochs], rtol=1e-4
+    )
+    for pa, pb in zip(a.state_dict().values(), b.state_dict().values(), strict=True):
+        torch.testing.assert_close(pa, pb, rtol=1e-3, atol=1e-5)
+    np.testing.assert_allclose(predict(a, Xv), predict(b, Xv), rtol=1e-3, atol=1e-5)
+
+
+def test_predict_accepts_prefix_features_and_mirroring_needs_them_mirrored():
+    m = net().eval()
+    X = images(6, 4)
+    pre = prefix_features(m, X)
+    np.testing.assert_allclose(predict(m, pre), predict(m, X), rtol=1e-5, atol=1e-6)
+    with pytest.raises(ValueError, match="mirrored"):
+        fit(
+            m,
+            (pre, targets(6, 0)),
+            None,
+            TrainConfig(mirror=True, max_epochs=1, progress=False),
+            mirror_targets=pose_mirror_targets,
+        )
+    with pytest.raises(ValueError, match="shape"):
+        PrefixFeatures(torch.zeros(3, 2), torch.zeros(2, 2))
+    with pytest.raises(ValueError, match="prefix_cache_mb"):
+        TrainConfig(prefix_cache_mb=-1)
+
+
+def test_deep_ir_on_cached_prefix_gives_the_same_model():
+    X, Xv = images(64, 5), images(24, 6)
+    rng = np.random.default_rng(0)
+    y, yv = rng.normal(size=(64, 3)), rng.normal(size=(24, 3))
+    backbone = BackboneConfig(arch="vgg16", width=0.0625, finetune_from="CB4")
+    preds = []
+    for mb in (0.0, 64.0):
+        step = TrainConfig(batch_size=16, max_epochs=1, progress=False, prefix_cache_mb=mb)
+        cfg = DeepIRConfig(
+            n_components=2,
+            proj_dim=16,
+            max_outer=2,
+            frozen_e_steps=1,
+            network=step,
+            progress=False,
+            em_iterations=5,
+        )
+        model = DeepInverseRegressor(backbone, cfg).fit(X, y, Xv, yv)
+        assert isinstance(model.net_, DeepIRNet)
+        preds.append((model.predict(Xv), model.history_))
+    np.testing.assert_allclose(preds[0][0], preds[1][0], rtol=1e-3, atol=1e-4)
+    np.testing.assert_allclose(preds[0][1]["val_mae"], preds[1][1]["val_mae"], rtol=1e-3, atol=1e-5)
