@@ -481,3 +481,47 @@ def test_blas_thread_setting_does_not_change_the_fit():
     free = GLLiM(blas_threads=None, **kw).fit(X, y)
     np.testing.assert_allclose(one.predict(X), free.predict(X), rtol=1e-8, atol=1e-10)
     assert one.get_params()["blas_threads"] == 1
+
+
+@pytest.mark.parametrize("covariance_type", COVARIANCE_TYPES)
+def test_joint_log_density_and_m_step_equal_the_direct_formulas(covariance_type):
+    # the "diag"/"iso" E- and M-steps expand the squares into GEMMs; check them against the
+    # densities of scipy and the weighted residual variances computed directly
+    rng = np.random.default_rng(7)
+    X, y, _, _ = sample_gllim(rng, K=3, D=6, L=2, N=300)
+    g = GLLiM(n_components=3, covariance_type=covariance_type, max_iter=3, random_state=0)
+    g.fit(X, y)
+    lj = g._log_joint(X, y)
+    for k in range(3):
+        cov = g.sigma_[k] if covariance_type == "full" else np.diag(np.broadcast_to(g.sigma_[k], 6))
+        direct = (
+            np.log(g.weights_[k])
+            + multivariate_normal(g.means_[k], g.covariances_[k]).logpdf(y)
+            + np.array(
+                [
+                    multivariate_normal(g.A_[k] @ yn + g.b_[k], cov).logpdf(xn)
+                    for xn, yn in zip(X, y, strict=True)
+                ]
+            )
+        )
+        np.testing.assert_allclose(lj[:, k], direct, rtol=1e-9, atol=1e-9)
+    # one M-step from the fitted posteriors, against the weighted least squares and residuals
+    resp = g.responsibilities_
+    g._floors, g._removed, g._irregular = (0.0, 0.0), False, False
+    g._component_ids = np.arange(3)
+    g.removed_components_ = []
+    g._m_step(X, y, resp)
+    for k in range(3):
+        w = resp[:, k]
+        Y1 = np.column_stack([y, np.ones(len(y))])
+        coef = np.linalg.solve(Y1.T @ (w[:, None] * Y1), Y1.T @ (w[:, None] * X))
+        np.testing.assert_allclose(g.A_[k], coef[:2].T, rtol=1e-6, atol=1e-8)
+        np.testing.assert_allclose(g.b_[k], coef[2], rtol=1e-6, atol=1e-8)
+        R = X - Y1 @ coef
+        if covariance_type == "diag":
+            expected = w @ R**2 / w.sum() + g.reg_covar
+        elif covariance_type == "iso":
+            expected = np.mean(w @ R**2 / w.sum()) + g.reg_covar
+        else:
+            expected = (R * w[:, None]).T @ R / w.sum() + g.reg_covar * np.eye(6)
+        np.testing.assert_allclose(g.sigma_[k], expected, rtol=1e-6, atol=1e-9)

@@ -550,7 +550,10 @@ class GLLiM(RegressorMixin, BaseEstimator):
             A covariance stayed singular after the extra regularisation.
         """
         with self._blas():
-            return self._fit_impl(X, y)
+            try:
+                return self._fit_impl(X, y)
+            finally:  # x² of the training features: only while fitting
+                self.__dict__.pop("_X2", None)
 
     def _fit_impl(self, X, y):
         self.__dict__.pop("forward_params_", None)  # a failed refit leaves no usable model
@@ -580,6 +583,7 @@ class GLLiM(RegressorMixin, BaseEstimator):
         )
         self.log_likelihood_ = []
         self.converged_ = False
+        self._X2 = None if self.covariance_type == "full" else X * X  # reused by every step
         prev = pen_prev = None
         for it in range(1, self.max_iter + 1):
             self._removed = self._irregular = False  # set by removals / extra regularisation
@@ -651,8 +655,11 @@ class GLLiM(RegressorMixin, BaseEstimator):
         A = np.empty((K, D, L))
         b = np.empty((K, D))
         full = self.covariance_type == "full"
-        buf = np.empty_like(X)
-        S = np.empty((K, D, D)) if full else np.empty((K, D))
+        # G_k = Σ_n μ_nk x_n ỹ_nᵀ with ỹ = (y, 1), all K at once: one GEMM (D, N) × (N, K(L+1))
+        Y1 = np.column_stack([Y, np.ones(N)])
+        G = (X.T @ (resp[:, :, None] * Y1[:, None, :]).reshape(N, K * (L + 1))).reshape(D, K, L + 1)
+        buf = np.empty_like(X) if full else None
+        S = np.empty((K, D, D)) if full else None
         for k in range(K):
             w = resp[:, k]
             Yc = Y - c[k]
@@ -666,16 +673,26 @@ class GLLiM(RegressorMixin, BaseEstimator):
                 Syy, reg * r[k], f"the weighted target scatter of component {k}", yfl * r[k]
             )
             self._irregular |= extra > 0
-            Sxy = X.T @ wYc  # Σ_n μ_nk (x_n − x̄_k)(y_n − c_k)ᵀ since Σ_n μ_nk (y_n − c_k) = 0
+            # Σ_n μ_nk x_n (y_n − c_k)ᵀ = Σ_n μ_nk (x_n − x̄_k)(y_n − c_k)ᵀ
+            Sxy = G[:, k, :L] - np.outer(G[:, k, L], c[k])
             A[k] = linalg.cho_solve((chol, True), Sxy.T, check_finite=False).T
             b[k] = xbar[k] - A[k] @ c[k]
-            R = _residuals(X, Y, A[k], b[k], buf)
             if full:
+                R = _residuals(X, Y, A[k], b[k], buf)
                 R *= np.sqrt(w)[:, None]
                 S[k] = R.T @ R / r[k]
-            else:
-                np.multiply(R, R, out=R)
-                S[k] = w @ R / r[k]
+        if not full:
+            # Σ_n μ_nk (x_nd − ã_kdᵀ ỹ_n)² expanded: Σ μ x² − 2 ã_kdᵀ G_kd + ã_kdᵀ C_k ã_kd with
+            # C_k = Σ_n μ_nk ỹ_n ỹ_nᵀ — two GEMMs instead of K passes over an (N, D) residual
+            At = np.concatenate([A, b[:, :, None]], axis=2)  # (K, D, L+1)
+            C = np.einsum("nk,nj,nl->kjl", resp, Y1, Y1)
+            X2 = self._X2 if getattr(self, "_X2", None) is not None else X * X
+            S = (
+                resp.T @ X2
+                - 2.0 * np.einsum("kdj,dkj->kd", At, G)
+                + np.einsum("kdj,kjl,kdl->kd", At, C, At)
+            ) / r[:, None]
+            np.maximum(S, 0.0, out=S)  # rounding of the expansion
         if self.shared_covariance:
             pooled = np.tensordot(r / r.sum(), S, axes=1)
             S = np.broadcast_to(pooled, S.shape)
@@ -750,18 +767,38 @@ class GLLiM(RegressorMixin, BaseEstimator):
         N, D = X.shape
         K = len(self.weights_)
         out = np.empty((N, K))
-        buf = np.empty_like(X)
         for k in range(K):
-            ly = _gauss_logpdf_chol(Y - self.means_[k], self._gamma_chol[k])
-            R = _residuals(X, Y, self.A_[k], self.b_[k], buf)
-            if self.covariance_type == "full":
-                lx = _gauss_logpdf_chol(R, self._sigma_sqrt[k])
-            else:
-                s = self.sigma_[k]
-                R /= self._sigma_sqrt[k]
-                logdet = np.sum(np.log(s)) if self.covariance_type == "diag" else D * np.log(s)
-                lx = -0.5 * (D * _LOG_2PI + logdet + np.einsum("ij,ij->i", R, R))
-            out[:, k] = np.log(self.weights_[k]) + ly + lx
+            out[:, k] = np.log(self.weights_[k]) + _gauss_logpdf_chol(
+                Y - self.means_[k], self._gamma_chol[k]
+            )
+        if self.covariance_type == "full":
+            buf = np.empty_like(X)
+            for k in range(K):
+                R = _residuals(X, Y, self.A_[k], self.b_[k], buf)
+                out[:, k] += _gauss_logpdf_chol(R, self._sigma_sqrt[k])
+            return out
+        # diagonal / isotropic Σ_k: ‖x − Ã_k ỹ‖²_Σ⁻¹ = Σ x²/s − 2 xᵀ Σ⁻¹ Ã_k ỹ + ỹᵀ Ã_kᵀ Σ⁻¹ Ã_k ỹ,
+        # with ỹ = (y, 1): two GEMMs over the (N, D) features instead of K passes
+        L1 = Y.shape[1] + 1
+        Y1 = np.column_stack([Y, np.ones(N)])
+        inv = 1.0 / np.asarray(self.sigma_, dtype=np.float64)  # (K, D) or (K,)
+        At = np.concatenate([self.A_, self.b_[:, :, None]], axis=2)  # (K, D, L+1)
+        X2 = self._X2 if getattr(self, "_X2", None) is not None else X * X
+        if self.covariance_type == "diag":
+            quad = X2 @ inv.T  # (N, K)
+            B = At * inv[:, :, None]
+            M = np.einsum("kdj,kdl->kjl", B, At)
+            logdet = np.sum(np.log(self.sigma_), axis=1)
+        else:
+            quad = X2.sum(axis=1)[:, None] * inv[None, :]
+            B = At * inv[:, None, None]
+            M = np.einsum("kdj,kdl->kjl", At, At) * inv[:, None, None]
+            logdet = D * np.log(self.sigma_)
+        XB = (X @ B.transpose(1, 0, 2).reshape(D, K * L1)).reshape(N, K, L1)
+        maha = quad - 2.0 * np.einsum("nkj,nj->nk", XB, Y1)
+        maha += np.einsum("nj,kjl,nl->nk", Y1, M, Y1)
+        np.maximum(maha, 0.0, out=maha)  # rounding of the expansion
+        out += -0.5 * (D * _LOG_2PI + logdet[None, :] + maha)
         return out
 
     def _e_step(self, X: np.ndarray, Y: np.ndarray) -> tuple[float, np.ndarray]:
