@@ -400,14 +400,17 @@ class CNNFeatures(TransformerMixin, BaseEstimator):
 # pipelines
 
 
-def _svr_step(search: bool, svr_params: dict, search_C: Sequence[float], cv: int):
+def _svr_step(
+    search: bool, svr_params: dict, search_C: Sequence[float], cv: int, n_jobs: int | None = None
+):
     params = {**SVR_DEFAULTS, **svr_params}
     svr = SVR(**params)
     if search:
         svr = GridSearchCV(
             svr, {"C": list(search_C)}, cv=cv, scoring="neg_mean_absolute_error", n_jobs=None
         )
-    return MultiOutputRegressor(svr)
+    # libsvm is single-threaded: the angles' SVRs run side by side with n_jobs
+    return MultiOutputRegressor(svr, n_jobs=n_jobs)
 
 
 def _pca_step(pca_components, random_state):
@@ -422,6 +425,7 @@ def make_hog_svr(
     search_C: Sequence[float] = SVR_SEARCH_C,
     cv: int = 3,
     hog: HOGPyramid | None = None,
+    n_jobs: int | None = None,
     **svr_params,
 ) -> Pipeline:
     """HOG-SVR of Table 4.1: p-HOG → StandardScaler → one RBF SVR per angle.
@@ -436,6 +440,9 @@ def make_hog_svr(
         Choose C per angle by a ``GridSearchCV`` over ``search_C`` (default 10, 100, 1000),
         ``cv``-fold, scored by MAE; the other SVR parameters stay as given. The thesis gives no
         hyper-parameter values for its SVR, so both the defaults and the grid are ours.
+    n_jobs : int or None
+        Fit the per-angle SVRs in parallel (``MultiOutputRegressor(n_jobs=...)``; libsvm uses
+        one core).
     **svr_params
         Passed to ``SVR`` over :data:`SVR_DEFAULTS` (rbf kernel, C = 100, ε = 1°,
         gamma = "scale"); e.g. ``make_hog_svr(C=10, epsilon=0.5)``.
@@ -444,7 +451,7 @@ def make_hog_svr(
         [
             ("hog", hog if hog is not None else HOGPyramid()),
             ("scale", StandardScaler()),
-            ("svr", _svr_step(search, svr_params, search_C, cv)),
+            ("svr", _svr_step(search, svr_params, search_C, cv, n_jobs)),
         ]
     )
 
@@ -500,6 +507,7 @@ def make_cnn_svr(
     search_C: Sequence[float] = SVR_SEARCH_C,
     cv: int = 3,
     random_state=None,
+    n_jobs: int | None = None,
     **svr_params,
 ) -> Pipeline:
     """VGG-SVR of Table 4.1: pretrained-network features → StandardScaler → [PCA] → SVR per angle.
@@ -508,14 +516,14 @@ def make_cnn_svr(
     (``"passthrough"`` unless ``pca_components``; pass 512 for the size of the layer §4.5 adds
     in front of the proposal's BN, which the thesis uses for VGG-IR-FT, not for this baseline)
     and ``svr`` (as :func:`make_hog_svr`: :data:`SVR_DEFAULTS` overridden by ``svr_params``,
-    optional per-angle grid search over C).
+    optional per-angle grid search over C, ``n_jobs`` angles in parallel).
     """
     return Pipeline(
         [
             ("features", CNNFeatures(net, batch_size=batch_size)),
             ("scale", StandardScaler()),
             ("pca", _pca_step(pca_components, random_state)),
-            ("svr", _svr_step(search, svr_params, search_C, cv)),
+            ("svr", _svr_step(search, svr_params, search_C, cv, n_jobs)),
         ]
     )
 
@@ -527,20 +535,27 @@ def make_cnn_ir(
     pca_components=None,
     batch_size: int = 256,
     random_state=None,
+    scale: bool = True,
     **gllim_params,
 ) -> Pipeline:
-    """VGG-IR of Table 4.1: pretrained-network features → StandardScaler → [PCA] → GLLiM.
+    """VGG-IR of Table 4.1: pretrained-network features → [StandardScaler] → [PCA] → GLLiM.
 
     GLLiM with K = ``n_components`` (50 in the thesis) and diagonal Σ_k on the features of the
     network pretrained for classification, "without performing the M-network step". Steps
-    ``features``, ``scale``, ``pca`` (``"passthrough"`` unless ``pca_components``, e.g. 512 as
-    in §4.5) and ``gllim``; see :func:`make_hog_ir` for K and ``gllim_params``.
+    ``features``, ``scale`` (``StandardScaler``, or ``"passthrough"`` with ``scale=False``),
+    ``pca`` (``"passthrough"`` unless ``pca_components``, e.g. 512 as in §4.5) and ``gllim``;
+    see :func:`make_hog_ir` for K and ``gllim_params``.
+
+    With ``pca_components``, ``scale=False`` is the proposal's own projection (a PCA of the raw
+    trunk features, §4.5). Standardising first blows up the network's near-constant features
+    (rarely active ReLUs) to unit variance; measured on the ``class`` heads, K = 50: test MAE
+    29.2° with the scaler, 19.6° without (the mean pose: 18.5°).
     """
     params = {"covariance_type": "diag", **gllim_params}
     return Pipeline(
         [
             ("features", CNNFeatures(net, batch_size=batch_size)),
-            ("scale", StandardScaler()),
+            ("scale", StandardScaler() if scale else "passthrough"),
             ("pca", _pca_step(pca_components, random_state)),
             ("gllim", GLLiM(n_components=n_components, random_state=random_state, **params)),
         ]
