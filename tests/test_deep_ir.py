@@ -100,7 +100,10 @@ def test_pca_initialisation_matches_sklearn(heads):
         phi = net(x).numpy()
     expected = pca.transform(trunk.numpy().astype(np.float64))
     np.testing.assert_allclose(proj, expected, atol=1e-4, rtol=1e-4)
-    np.testing.assert_allclose(phi, expected, atol=1e-4, rtol=1e-4)  # BN starts as identity
+    # BN starts by whitening the scores: (score − 0) / √(explained variance + eps)
+    white = expected / np.sqrt(pca.explained_variance_ + net.bn.eps)
+    np.testing.assert_allclose(phi, white, atol=1e-4, rtol=1e-4)
+    np.testing.assert_allclose(phi.std(axis=0, ddof=1), 1.0, rtol=1e-2)  # eps aside
     assert net.out_dim == 16 and pca.n_components_ == 16
     # the backbone's own head is not trained; its frozen blocks stay frozen
     trainable = {id(p) for p in net.trainable_parameters()}
@@ -195,7 +198,7 @@ def test_early_stopping_on_noise_targets(heads):
     assert len(reg.history_) < 6
 
 
-def test_cnn_ir_without_fine_tuning_is_a_gllim_on_the_pca_features(heads):
+def test_cnn_ir_without_fine_tuning_is_a_gllim_on_the_whitened_pca_features(heads):
     X, y, Xv, yv = heads
     cfg = tiny_config(max_outer=0)
     reg = DeepInverseRegressor(TINY, cfg).fit(X, y, Xv, yv)
@@ -208,7 +211,12 @@ def test_cnn_ir_without_fine_tuning_is_a_gllim_on_the_pca_features(heads):
     with torch.no_grad():
         f, fv = (trunk.features(images_to_tensor(a)).numpy().astype(np.float64) for a in (X, Xv))
     pca = reg.pca_
-    np.testing.assert_allclose(pca.transform(f), reg.features(X), atol=1e-4, rtol=1e-4)
+    eps = reg.net_.bn.eps
+
+    def white(a):  # the PCA scores, standardised by the batch normaliser's initial statistics
+        return pca.transform(a) / np.sqrt(pca.explained_variance_ + eps)
+
+    np.testing.assert_allclose(white(f), reg.features(X), atol=1e-4, rtol=1e-4)
     y64 = y.astype(np.float64)
     mean, scale = y64.mean(0), y64.std(0)
     z = (y64 - mean) / scale
@@ -221,8 +229,8 @@ def test_cnn_ir_without_fine_tuning_is_a_gllim_on_the_pca_features(heads):
         tol=cfg.em_tol,
         reg_covar=cfg.reg_covar,
         random_state=0,
-    ).fit(pca.transform(f), z)
-    expected = by_hand.predict(pca.transform(fv)) * scale + mean
+    ).fit(white(f), z)
+    expected = by_hand.predict(white(fv)) * scale + mean
     np.testing.assert_allclose(reg.predict(Xv), expected, rtol=1e-3, atol=1e-3)
 
 

@@ -43,7 +43,7 @@ E-step is frozen: the posteriors stay at μ⁽⁰⁾, the K-means + GMM clusteri
 (end of §4.4). See :func:`fit_deep_ir` for the loop, line by line.
 
 Without the M-network step (``DeepIRConfig(max_outer=0)``) the model is Table 4.1's *VGG-IR*
-(CNN-IR): a GLLiM fitted on the frozen, PCA-projected features of the pretrained network.
+(CNN-IR): a GLLiM fitted on the frozen, whitened PCA features of the pretrained network.
 """
 
 from __future__ import annotations
@@ -279,15 +279,20 @@ class DeepIRNet(nn.Module):
         A :class:`sklearn.decomposition.PCA` with ``out_dim`` components is fitted on the trunk
         features of ``images`` (eval mode); the layer's weight becomes the principal axes
         (``components_``, signs as scikit-learn's ``svd_flip`` fixes them) and its bias
-        −components_ · mean_, so that ``proj(f) == pca.transform(f)``. The batch normaliser is
-        set to leave these scores unchanged at the start — running mean 0, running variance the
-        PCA's explained variances, γ = √(variance + eps), β = 0 — so that φ starts as exactly
-        the PCA projection in eval mode (and, up to the mini-batch statistics, in train mode)
-        instead of jumping to whitened scores after the first M-network step.
+        −components_ · mean_, so that ``proj(f) == pca.transform(f)``. The batch normaliser
+        after it standardises these scores, as §4.5 intends ("this layer is added before the
+        batch normalizer"): its running statistics start at the scores' mean (0) and variances
+        (the PCA's explained variances), γ = 1 and β = 0, so that φ starts as the *whitened* PCA
+        scores in eval mode (and, up to the mini-batch statistics, in train mode).
+
+        Whitening matters for the isotropic Σ_k of eq. 4.9: with the raw scores (variances
+        spanning orders of magnitude) one λ_k for every feature is badly wrong, and on the
+        ``class`` heads the GLLiM on them predicted worse than the mean pose (test MAE 52.6°
+        for K = 2, iso; 16.8° on the whitened scores; measured with notebook 04's features).
 
         Parameters
         ----------
-        images : uint8 array (N, S, S, C) or float tensor (N, C, S, S)
+        images : uint8 array (N, S, S, C), float tensor (N, C, S, S) or PrefixFeatures
             Training images (or a subset); N must be at least ``out_dim``.
 
         Returns
@@ -310,7 +315,7 @@ class DeepIRNet(nn.Module):
         var = torch.as_tensor(pca.explained_variance_, dtype=self.bn.running_var.dtype)
         self.bn.running_mean.zero_()
         self.bn.running_var.copy_(var)
-        self.bn.weight.copy_(torch.sqrt(var + self.bn.eps))
+        self.bn.weight.fill_(1.0)
         self.bn.bias.zero_()
         return pca
 
@@ -438,7 +443,7 @@ class DeepInverseRegressor(RegressorMixin, BaseEstimator):
         Default VGG-16 (§4.5) at width 0.25, fine-tuned from CB⁵ (Table 6.1's baseline).
     config : DeepIRConfig, optional
         The EM settings (default :class:`DeepIRConfig`). ``DeepIRConfig(max_outer=0)`` is
-        Table 4.1's VGG-IR (CNN-IR): a GLLiM on the frozen PCA features, no fine-tuning.
+        Table 4.1's VGG-IR (CNN-IR): a GLLiM on the frozen whitened PCA features, no fine-tuning.
     pretrained : dict, optional
         Trunk weights from :func:`~.pretraining.pretrain_classification` (its ``state_dict``).
     standardize : bool
