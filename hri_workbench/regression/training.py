@@ -180,9 +180,10 @@ class History:
     epochs : list of dict
         One dict per epoch run, with keys ``epoch`` (1-based), ``train_loss`` (mean of the
         mini-batch training losses, weighted by batch size, while the weights were changing),
-        ``val_loss`` (unweighted MSE on the whole validation set after the epoch; NaN without
-        validation), ``lr``, ``seconds`` (the whole epoch: hook, training and validation) and
-        ``samples_per_second`` (training pass only).
+        ``val_loss`` (unweighted MSE on the whole validation set after the epoch, or the value
+        of :func:`fit`'s ``val_loss`` callable; NaN without validation), ``lr``, ``seconds``
+        (the whole epoch: hook, training and validation) and ``samples_per_second`` (training
+        pass only).
     best_epoch : int or None
         Epoch whose weights the model holds after :func:`fit`: the one with the lowest
         validation loss, or the last epoch without validation.
@@ -599,6 +600,7 @@ def fit(
     mirror_targets: Callable[[torch.Tensor], Any] | None = None,
     mirror_weights: Callable[[torch.Tensor], Any] | None = None,
     on_epoch_start: Callable[[int, nn.Module], None] | None = None,
+    val_loss: Callable[[nn.Module], float] | None = None,
 ) -> History:
     """Train ``model`` by mini-batch gradient descent with early stopping (§5.4, §6.3, §6.5).
 
@@ -635,6 +637,11 @@ def fit(
         ``on_epoch_start(epoch, model)`` with the 1-based epoch, called before each epoch and
         before the model is put in train mode (chapter 5's biweight baseline recomputes its MAD
         scale on the whole training set there).
+    val_loss : callable, optional
+        ``val_loss(model) -> float``, the validation criterion of early stopping instead of the
+        MSE on ``val`` (chapter 5: DeepGUM's r-weighted loss (5.8) on the validation set, the
+        biweight baseline's own loss); called after each epoch with the model in eval mode.
+        ``val`` may then be None.
 
     Returns
     -------
@@ -707,6 +714,7 @@ def fit(
     optimizer = _build_optimizer(params, config)
 
     history = History(prefix_cached=isinstance(images, PrefixFeatures))
+    validating = val is not None or val_loss is not None
     best_loss, best_state, bad_epochs = math.inf, None, 0
     bar = tqdm(range(1, config.max_epochs + 1), desc="epochs", disable=not config.progress)
     for epoch in bar:
@@ -775,11 +783,16 @@ def fit(
         train_loss = loss_sum / n
 
         # --- validation and early stopping (§5.4: patience 5; §6.5: 4)
-        val_loss = math.nan
-        if val is not None:
-            val_loss = evaluate_mse(model, val, batch_size=config.batch_size)
-            if val_loss < best_loss:
-                best_loss, bad_epochs = val_loss, 0
+        epoch_val = math.nan
+        if validating:
+            if val_loss is not None:
+                model.eval()
+                with torch.no_grad():
+                    epoch_val = float(val_loss(model))
+            else:
+                epoch_val = evaluate_mse(model, val, batch_size=config.batch_size)
+            if epoch_val < best_loss:
+                best_loss, bad_epochs = epoch_val, 0
                 best_state = copy.deepcopy(model.state_dict())
                 history.best_epoch = epoch
             else:
@@ -788,14 +801,14 @@ def fit(
             {
                 "epoch": epoch,
                 "train_loss": train_loss,
-                "val_loss": val_loss,
+                "val_loss": epoch_val,
                 "lr": lr,
                 "seconds": time.perf_counter() - t_epoch,
                 "samples_per_second": n / train_seconds if train_seconds > 0 else math.inf,
             }
         )
-        bar.set_postfix(train=f"{train_loss:.4g}", val=f"{val_loss:.4g}")
-        if val is not None and bad_epochs >= config.patience:
+        bar.set_postfix(train=f"{train_loss:.4g}", val=f"{epoch_val:.4g}")
+        if validating and bad_epochs >= config.patience:
             history.stopped_early = epoch < config.max_epochs
             break
     bar.close()
