@@ -62,6 +62,8 @@ _DESCRIPTIONS = {
 _NOTEBOOK_TIMEOUTS = {"ci": 300, "class": 1800, "full": 24 * 3600}
 
 _SECTIONS: dict[str, dict[str, Any]] = {}
+# sections registered by a module other than hri_workbench.<section>
+_SECTION_MODULES = {"inverse": "hri_workbench.regression.chapter4"}
 
 
 def register_sizes(section: str, sizes: Mapping[str, Any]) -> None:
@@ -125,7 +127,7 @@ class Profile:
         if section.startswith("_"):
             raise AttributeError(section)
         if section not in _SECTIONS:
-            module = f"hri_workbench.{section}"
+            module = _SECTION_MODULES.get(section, f"hri_workbench.{section}")
             try:
                 found = importlib.util.find_spec(module) is not None
             except ModuleNotFoundError:
