@@ -1,0 +1,419 @@
+"""DeepGUM and its baselines: robust deep regression with a Gaussian-uniform mixture (chapter 5).
+
+DeepGUM (§5.3) models the training residuals δ_n = y_n − φ(i_n; w) as a Gaussian-uniform
+mixture (eq. 5.1): inliers N(0, Σ), outliers uniform with density γ. Algorithm 2 alternates
+
+1. **EM** on the residuals of the current network, until θ = (π, Σ, γ) is stable: the
+   posteriors r_n of being an inlier (eq. 5.2), then Σ, γ and π (eq. 5.3–5.7) —
+   :class:`~.gum.GaussianUniformMixture`;
+2. **SGD** on the r-weighted L2 loss L_GUM = Σ_n r_n ‖y_n − φ(i_n; w)‖² (eq. 5.8) "until L_GUM
+   grows on V", the validation set (its r's come from the same mixture);
+
+after an initialisation by plain L2 training (all r_n = 1) until the validation criterion, and
+stops "when L_GUM does not decrease after iterating between the EM and SGD algorithms". Here
+that test compares L_GUM on V *under the same r's* before and after the SGD step (the values of
+two outer iterations use different r's and are not comparable); when the SGD step brings no
+improvement, the network of the previous step is kept and training ends — the NGO case of
+§5.4.4, where "the algorithm stops and returns the network we obtained at the initialization".
+
+The baselines of §5.4 ("Common Baselines"):
+
+* **L2**: the same network trained with the plain L2 loss (:class:`~.vanilla.DeepRegressor`'s
+  loop), early-stopped on the validation MSE;
+* **Biweight** (Belagiannis et al. 2015, thesis ref. [9]): Tukey's biweight ρ_c on residuals
+  scaled by 1.4826 × MAD (:func:`tukey_biweight`, :func:`mad_scale`), c = 4.685, component by
+  component; the MAD is recomputed on the whole training set before every epoch ("computing MAD
+  after each epoch on the entire dataset is beneficial") and the first 3 epochs use L2 ("for the
+  sake of fairness, in all our experiments we run 3 epochs with L2 loss before exploiting the
+  robust regression scheme").
+
+All three share the common-baseline optimisation of §5.4 (Adam, lr 10⁻⁴, mini-batches of 128,
+early-stopping patience 5, mirroring; VGG-16 fine-tuned from its last convolutional block) and
+are trained by :func:`~.training.fit`; the networks work on standardised targets, and the
+residuals that the mixture and the biweight see are in those units (the posteriors r_n of a
+diagonal Gaussian-uniform mixture do not depend on a rescaling of the components). Written by
+hand: the Algorithm-2 loop and the biweight (no library implements them).
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+import torch
+
+from .gum import GaussianUniformMixture
+from .training import TrainConfig, fit, predict
+
+__all__ = [
+    "BIWEIGHT_C",
+    "MAD_SCALE",
+    "METHODS",
+    "RobustConfig",
+    "RobustResult",
+    "biweight_outliers",
+    "loss_curves",
+    "mad_scale",
+    "plot_loss_curves",
+    "train_robust",
+    "tukey_biweight",
+]
+
+#: Tukey's tuning constant (95% efficiency under Gaussian noise), as [9].
+BIWEIGHT_C = 4.685
+#: 1.4826 × MAD estimates the standard deviation of Gaussian residuals, as [9].
+MAD_SCALE = 1.4826
+#: The three methods of chapter 5's comparisons.
+METHODS = ("L2", "Biweight", "DeepGUM")
+
+
+# --------------------------------------------------------------------------------------------
+# the biweight and the r-weighted L2 (Fig. 5.2)
+
+
+def tukey_biweight(u, c: float = BIWEIGHT_C):
+    """Tukey's biweight ρ_c(u) = c²/6 · (1 − (1 − (u/c)²)³) for |u| ≤ c, c²/6 beyond.
+
+    Works on numpy arrays and torch tensors (differentiable). Near 0 it equals u²/2 to second
+    order, so it is L2 up to the constant ½; beyond c it is flat (zero gradient: the sample is
+    ignored).
+    """
+    if torch.is_tensor(u):
+        inside = (1.0 - (u / c) ** 2).clamp(min=0.0)
+    else:
+        inside = np.clip(1.0 - (np.asarray(u, dtype=np.float64) / c) ** 2, 0.0, None)
+    return (c**2 / 6.0) * (1.0 - inside**3)
+
+
+def mad_scale(residuals) -> np.ndarray:
+    """1.4826 × the median absolute deviation of each component of ``residuals`` (N, D), as [9];
+    a component whose MAD is 0 gets scale 1 (no rescaling) rather than a division by zero."""
+    r = np.asarray(residuals, dtype=np.float64)
+    if r.ndim != 2 or len(r) == 0:
+        raise ValueError(f"residuals must have shape (N, D) with N > 0, got {r.shape}")
+    mad = np.median(np.abs(r - np.median(r, axis=0)), axis=0)
+    scale = MAD_SCALE * mad
+    return np.where(scale > 0, scale, 1.0)
+
+
+def biweight_outliers(residuals, scale, c: float = BIWEIGHT_C) -> np.ndarray:
+    """Components the biweight ignores, |δ / scale| > c (boolean, the shape of ``residuals``)."""
+    r = np.asarray(residuals, dtype=np.float64)
+    return np.abs(r / np.asarray(scale, dtype=np.float64)) > c
+
+
+def loss_curves(
+    delta=None, c: float = BIWEIGHT_C, r_values=tuple(2.0**-k for k in range(9))
+) -> pd.DataFrame:
+    """Fig. 5.2's curves: r·δ²/2 for each r of ``r_values`` (1 … 2⁻⁸) and Tukey's ρ_c(δ).
+
+    The r-weighted cost is drawn as r·δ²/2 so that r = 1 and the biweight agree near 0 (ρ_c(δ) ≈
+    δ²/2); the factor ½ does not change the minimiser of eq. 5.8.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Indexed by δ, one column per r (``"r=2^-k"``) and a ``"biweight"`` column.
+    """
+    delta = np.linspace(-3 * c, 3 * c, 601) if delta is None else np.asarray(delta, float)
+    out = {
+        f"r=2^-{round(-math.log2(r))}" if r < 1 else "r=1 (L2)": r * delta**2 / 2 for r in r_values
+    }
+    out["biweight"] = tukey_biweight(delta, c)
+    return pd.DataFrame(out, index=pd.Index(delta, name="delta"))
+
+
+def plot_loss_curves(curves: pd.DataFrame | None = None, ax=None):
+    """Draw :func:`loss_curves` as Fig. 5.2 (colours from blue, r = 1, to green, r = 2⁻⁸;
+    the biweight in black); returns the Axes."""
+    import matplotlib.pyplot as plt
+
+    curves = loss_curves() if curves is None else curves
+    if ax is None:
+        _, ax = plt.subplots(figsize=(5, 3.5))
+    weighted = [c for c in curves.columns if c != "biweight"]
+    colours = plt.get_cmap("winter")(np.linspace(0, 1, len(weighted)))
+    for col, colour in zip(weighted, colours, strict=True):
+        ax.plot(curves.index, curves[col], color=colour, label=col)
+    ax.plot(curves.index, curves["biweight"], color="black", lw=2, label="Tukey's biweight")
+    top = 1.5 * float(curves["biweight"].max())
+    ax.set_ylim(0, top)
+    ax.set_xlabel("residual δ (in units of the scale)")
+    ax.set_ylabel("cost")
+    ax.legend(fontsize=7, ncol=2)
+    return ax
+
+
+# --------------------------------------------------------------------------------------------
+# configuration and results
+
+
+def _common_baseline() -> TrainConfig:
+    # §5.4 "Common Baselines": mini-batch 128, lr 1e-4, patience 5, mirroring; Adam as the
+    # authors' implementation
+    return TrainConfig(
+        optimizer="adam", lr=1e-4, batch_size=128, patience=5, mirror=True, progress=False
+    )
+
+
+@dataclass(frozen=True)
+class RobustConfig:
+    """Settings of :func:`train_robust`; the defaults are §5.4's.
+
+    Attributes
+    ----------
+    method : {"L2", "Biweight", "DeepGUM"}
+    granularity : {"image", "landmark", "component"}
+        DeepGUM's r_n (§5.3.1): one per image, per landmark (pairs of components) or per
+        component. §5.4.4 uses landmark-wise r's for NGO and l-UGO, image-wise for g-UGO.
+    train : TrainConfig
+        Every SGD phase (the L2 initialisation, each M-network step, the biweight training).
+    l2_epochs : int
+        Biweight: epochs of plain L2 before the biweight (3, §5.4).
+    c : float
+        Biweight's constant (4.685).
+    max_outer : int
+        DeepGUM: the most EM + SGD iterations after the initialisation (the thesis gives none;
+        the loop usually stops on its own).
+    gum_max_iter, gum_tol : int, float
+        The EM of each outer iteration ("until the parameters θ are stable").
+    """
+
+    method: str = "DeepGUM"
+    granularity: str = "image"
+    train: TrainConfig = field(default_factory=_common_baseline)
+    l2_epochs: int = 3
+    c: float = BIWEIGHT_C
+    max_outer: int = 10
+    gum_max_iter: int = 100
+    gum_tol: float = 1e-6
+
+    def __post_init__(self) -> None:
+        if self.method not in METHODS:
+            raise ValueError(f"method must be one of {list(METHODS)}, got {self.method!r}")
+        if self.granularity not in ("image", "landmark", "component"):
+            raise ValueError(
+                f"granularity must be 'image', 'landmark' or 'component', got {self.granularity!r}"
+            )
+        if not isinstance(self.train, TrainConfig):
+            raise ValueError(f"train must be a TrainConfig, got {type(self.train).__name__}")
+        for name in ("l2_epochs", "max_outer", "gum_max_iter"):
+            v = getattr(self, name)
+            if (
+                isinstance(v, bool)
+                or not isinstance(v, int)
+                or v < (0 if name == "l2_epochs" else 1)
+            ):
+                raise ValueError(f"{name} must be a positive integer, got {v!r}")
+        if not (isinstance(self.c, int | float) and self.c > 0):
+            raise ValueError(f"c must be a positive number, got {self.c!r}")
+
+
+@dataclass
+class RobustResult:
+    """What :func:`train_robust` did.
+
+    Attributes
+    ----------
+    method : str
+    histories : list of History
+        The SGD phases in order (L2 initialisation first).
+    outer : pandas.DataFrame
+        DeepGUM: one row per EM + SGD iteration — ``iteration``, θ (``pi``, ``gamma``,
+        ``sigma``: their means over the mixtures for landmark/component granularity),
+        ``inliers`` (share of r ≥ 0.5), ``gum_iterations``, ``val_before``, ``val_after``
+        (L_GUM on V under this iteration's r's, before and after its SGD step), ``kept``,
+        ``epochs``, ``seconds``. Biweight: one row per epoch with the MAD scales. Empty for L2.
+    responsibilities : list of ndarray
+        DeepGUM: the training r's of every outer iteration.
+    mixtures : list of GaussianUniformMixture
+        DeepGUM: the fitted mixture of every outer iteration, then the one fitted on the
+        residuals of the kept network (which gives ``weights`` and ``outliers``).
+    weights : ndarray or None
+        The training weights of the kept network: DeepGUM's r's (per image (N,) or per
+        component (N, D)); for Biweight 1 − (ignored components) at the last MAD.
+    outliers : ndarray or None
+        The training labels the method calls outliers with the kept network, at its
+        granularity (DeepGUM: r < 0.5; Biweight: a component beyond c); None for L2.
+    seconds : float
+    """
+
+    method: str
+    histories: list = field(default_factory=list)
+    outer: pd.DataFrame = field(default_factory=pd.DataFrame)
+    responsibilities: list = field(default_factory=list)
+    mixtures: list = field(default_factory=list)
+    weights: np.ndarray | None = None
+    outliers: np.ndarray | None = None
+    seconds: float = 0.0
+
+
+# --------------------------------------------------------------------------------------------
+# training
+
+
+def _residuals(net, data, targets) -> np.ndarray:
+    return np.asarray(targets, dtype=np.float64) - predict(net, data).astype(np.float64)
+
+
+def train_robust(
+    net: torch.nn.Module,
+    train: tuple,
+    val: tuple,
+    config: RobustConfig | None = None,
+    *,
+    mirror_targets=None,
+    mirror_weights=None,
+    l2_state: dict | None = None,
+) -> RobustResult:
+    """Train ``net`` with L2, the biweight or DeepGUM (Algorithm 2); the net keeps the result.
+
+    Parameters
+    ----------
+    net : torch.nn.Module
+        A freshly built (pretrained) regression network; trained in place.
+    train, val : (images, targets)
+        Images as :func:`~.training.fit` takes them (uint8 arrays, or
+        :class:`~.training.PrefixFeatures` of this network — with mirrored features when
+        mirroring) and standardised targets (N, D).
+    config : RobustConfig
+    mirror_targets, mirror_weights : callable, optional
+        As in :func:`~.training.fit`; ``mirror_weights`` permutes per-component weights of
+        mirrored rows (landmarks swap left and right).
+    l2_state : dict, optional
+        DeepGUM only: the weights of the L2 baseline trained on the same data with the same
+        settings and seed, i.e. the result of Algorithm 2's initialisation; it is loaded
+        instead of training it again.
+
+    Returns
+    -------
+    RobustResult
+    """
+    cfg = config or RobustConfig()
+    start = time.perf_counter()
+    X, y = train
+    Xv, yv = val
+    y = np.asarray(y, dtype=np.float32)
+    yv = np.asarray(yv, dtype=np.float32)
+    kw = {"mirror_targets": mirror_targets}
+    result = RobustResult(cfg.method)
+
+    if cfg.method == "L2":
+        result.histories.append(fit(net, (X, y), (Xv, yv), cfg.train, **kw))
+    elif cfg.method == "Biweight":
+        _train_biweight(net, X, y, Xv, yv, cfg, kw, result)
+    else:
+        kw["mirror_weights"] = mirror_weights
+        _train_deepgum(net, X, y, Xv, yv, cfg, kw, result, l2_state)
+    net.eval()
+    result.seconds = time.perf_counter() - start
+    return result
+
+
+def _train_biweight(net, X, y, Xv, yv, cfg: RobustConfig, kw: dict, result: RobustResult):
+    # 1. three epochs of L2 (§5.4), no early stopping
+    if cfg.l2_epochs > 0:
+        warm = dataclasses.replace(cfg.train, max_epochs=cfg.l2_epochs)
+        result.histories.append(fit(net, (X, y), None, warm, **kw))
+    # 2. the biweight, the MAD recomputed on the whole training set before every epoch
+    scale = torch.ones(y.shape[1])
+    rows = []
+
+    def on_epoch_start(epoch: int, model) -> None:
+        s = mad_scale(_residuals(model, X, y))
+        scale.copy_(torch.as_tensor(s, dtype=torch.float32))
+        rows.append({"epoch": epoch, **{f"scale_{d}": float(v) for d, v in enumerate(s)}})
+
+    def loss(pred, target, weights):
+        return tukey_biweight((pred - target) / scale, cfg.c).mean()
+
+    def val_loss(model) -> float:
+        pred = torch.as_tensor(predict(model, Xv))
+        return float(loss(pred, torch.as_tensor(yv), None))
+
+    result.histories.append(
+        fit(
+            net,
+            (X, y),
+            None,
+            cfg.train,
+            loss=loss,
+            on_epoch_start=on_epoch_start,
+            val_loss=val_loss,
+            **kw,
+        )
+    )
+    final = mad_scale(_residuals(net, X, y))
+    out = biweight_outliers(_residuals(net, X, y), final, cfg.c)
+    result.outer = pd.DataFrame(rows)
+    result.weights = (~out).astype(np.float32)
+    result.outliers = out
+
+
+def _train_deepgum(
+    net, X, y, Xv, yv, cfg: RobustConfig, kw: dict, result: RobustResult, l2_state=None
+):
+    # initialisation: L2 (all r = 1) until the validation criterion (Algorithm 2)
+    if l2_state is not None:
+        net.load_state_dict(l2_state)
+    else:
+        result.histories.append(fit(net, (X, y), (Xv, yv), cfg.train, **kw))
+    rows = []
+    for t in range(1, cfg.max_outer + 1):
+        t0 = time.perf_counter()
+        # EM: outlier detection on the current residuals, until θ is stable
+        model = GaussianUniformMixture(
+            granularity=cfg.granularity, max_iter=cfg.gum_max_iter, tol=cfg.gum_tol
+        ).fit(_residuals(net, X, y))
+        w = model.sample_weights().astype(np.float32)
+        wv = model.sample_weights(model.inlier_proba(_residuals(net, Xv, yv))).astype(np.float32)
+        wv_t, yv_t = torch.as_tensor(wv), torch.as_tensor(yv)
+        if wv_t.ndim == 1:
+            wv_t = wv_t[:, None]
+
+        def l_gum_val(m, wv_t=wv_t, yv_t=yv_t) -> float:  # eq. 5.8 on V, per label
+            pred = torch.as_tensor(predict(m, Xv))
+            return float((wv_t * (pred - yv_t) ** 2).mean())
+
+        before = l_gum_val(net)
+        state = copy.deepcopy(net.state_dict())
+        # SGD on L_GUM until it grows on V
+        hist = fit(net, (X, y), None, cfg.train, sample_weights=w, val_loss=l_gum_val, **kw)
+        after = hist.best_val_loss
+        kept = after < before
+        r = model.responsibilities_
+        rows.append(
+            {
+                "iteration": t,
+                "pi": float(np.mean(model.pi_)),
+                "gamma": float(np.mean(model.gamma_)),
+                "sigma": float(np.mean(np.sqrt(model.covariance_))),
+                "inliers": float(np.mean(r >= 0.5)),
+                "gum_iterations": int(model.n_iter_),
+                "val_before": before,
+                "val_after": after,
+                "kept": bool(kept),
+                "epochs": len(hist.epochs),
+                "seconds": time.perf_counter() - t0,
+            }
+        )
+        result.histories.append(hist)
+        result.responsibilities.append(r)
+        result.mixtures.append(model)
+        if not kept:  # no improvement: the previous network stays and training ends
+            net.load_state_dict(state)
+            break
+    # the r's of the kept network: a mixture fitted on its own residuals (when the last SGD step
+    # was undone, the same fit as that iteration's)
+    final = GaussianUniformMixture(
+        granularity=cfg.granularity, max_iter=cfg.gum_max_iter, tol=cfg.gum_tol
+    ).fit(_residuals(net, X, y))
+    result.outer = pd.DataFrame(rows)
+    result.weights = final.sample_weights().astype(np.float32)
+    result.outliers = final.outlier_mask()
+    result.mixtures.append(final)
