@@ -6,7 +6,6 @@ import numpy as np
 import pytest
 import torch
 
-import hri_workbench as hw
 from hri_workbench.regression import chapter5 as c5
 from hri_workbench.regression import deepgum as dg
 from hri_workbench.regression.backbones import BackboneConfig, build_backbone
@@ -102,8 +101,8 @@ def toy_runs():
 
 
 def test_deepgum_finds_the_far_off_labels_and_keeps_its_record(toy_runs):
-    pre, y, y_true, bad, runs = toy_runs
-    net, res = runs["DeepGUM"]
+    *_, bad, runs = toy_runs
+    _, res = runs["DeepGUM"]
     from hri_workbench.regression.metrics import outlier_precision_recall
 
     precision, recall = outlier_precision_recall(res.outliers, bad[:120])
@@ -117,7 +116,7 @@ def test_deepgum_finds_the_far_off_labels_and_keeps_its_record(toy_runs):
 
 
 def test_deepgum_beats_l2_on_clean_labels_with_30_percent_far_off_outliers(toy_runs):
-    pre, y, y_true, bad, runs = toy_runs
+    pre, _, y_true, _, runs = toy_runs
     from hri_workbench.regression.training import predict
 
     err = {
