@@ -195,3 +195,24 @@ def test_cache_refuses_parameters_that_are_not_plain_data(tmp_path):
 def test_bad_arguments_are_named(kw, message):
     with pytest.raises(ValueError, match=message):
         faces.render_heads(10, progress=False, **kw)
+
+
+def test_crop_faces_maps_labels_with_the_pixels():
+    data = hw.data.faces.render_heads(
+        12, n_identities=3, image_size=96, seed=2, n_workers=1, progress=False, use_cache=False
+    )
+    crops = hw.data.faces.crop_faces(data, size=48, margin=0.2)
+    assert crops.images.shape == (12, 48, 48, 3) and crops.images.dtype == np.uint8
+    # the face box fills the crop: centred, its larger side 1 / (1 + 2 · 0.2) of the crop
+    w = crops.bbox[:, 2] - crops.bbox[:, 0]
+    h = crops.bbox[:, 3] - crops.bbox[:, 1]
+    np.testing.assert_allclose(np.maximum(w, h), 48 / 1.4, rtol=0.06)
+    np.testing.assert_allclose((crops.bbox[:, 0] + crops.bbox[:, 2]) / 2, 24, atol=1.5)
+    # landmarks move by the same affine map as the box corners
+    for n in range(12):
+        s = (crops.bbox[n, 2] - crops.bbox[n, 0]) / (data.bbox[n, 2] - data.bbox[n, 0])
+        expected = (data.landmarks[n] - data.bbox[n, :2]) * s + crops.bbox[n, :2]
+        np.testing.assert_allclose(crops.landmarks[n], expected, atol=1e-3)
+    np.testing.assert_array_equal(crops.pose, data.pose)
+    with pytest.raises(ValueError, match="size"):
+        hw.data.faces.crop_faces(data, size=1)

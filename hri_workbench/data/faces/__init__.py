@@ -10,6 +10,7 @@ See :mod:`.poses` for the label convention and the samplers, :mod:`.head` for th
 from .dataset import (
     RENDERER_VERSION,
     HeadPoseData,
+    crop_faces,
     identity_split,
     landmark_mirror_targets,
     mirror_landmarks,
@@ -29,6 +30,7 @@ __all__ = [
     "RANGES",
     "RENDERER_VERSION",
     "HeadPoseData",
+    "crop_faces",
     "gallery",
     "identity_split",
     "landmark_mirror_targets",

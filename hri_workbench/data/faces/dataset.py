@@ -15,6 +15,7 @@ from .renderer import ImageParams, render_parallel, sample_backgrounds
 __all__ = [
     "RENDERER_VERSION",
     "HeadPoseData",
+    "crop_faces",
     "identity_split",
     "landmark_mirror_targets",
     "mirror_landmarks",
@@ -345,4 +346,67 @@ def identity_split(
     bounds = np.cumsum(counts)[:-1]
     return tuple(
         data[np.flatnonzero(np.isin(data.identity, group))] for group in np.split(people, bounds)
+    )
+
+
+def crop_faces(data: HeadPoseData, size: int | None = None, margin: float = 0.15) -> HeadPoseData:
+    """Each image cut to a square around its face box and resized to ``size``: face crops, as
+    the face-landmark data sets of §5.4.4 (LFW and NET) are.
+
+    The square is centred on the face box, its side max(width, height) · (1 + 2 · margin);
+    parts outside the image are black. Landmarks and boxes are mapped by the same translation
+    and scale; pose, visibility and identity are unchanged.
+
+    Parameters
+    ----------
+    data : HeadPoseData
+    size : int, optional
+        Side of the crops (default: the images' side). Render larger than ``size`` for crops
+        that are not up-sampled.
+    margin : float
+        Border around the face box, as a fraction of its larger side (≥ 0).
+
+    Returns
+    -------
+    HeadPoseData
+    """
+    from skimage.transform import resize
+
+    size = data.image_size if size is None else size
+    if isinstance(size, bool) or not isinstance(size, int | np.integer) or size < 2:
+        raise ValueError(f"size must be an integer >= 2, got {size!r}")
+    if not 0 <= margin < np.inf:
+        raise ValueError(f"margin must be a non-negative number, got {margin!r}")
+    x0, y0, x1, y1 = (data.bbox[:, i] for i in range(4))
+    side = np.maximum(x1 - x0, y1 - y0) * (1 + 2 * margin)
+    if not np.all(side > 0):
+        raise ValueError("every face box must have a positive width or height to be cropped")
+    left = (x0 + x1) / 2 - side / 2
+    top = (y0 + y1) / 2 - side / 2
+    pad = int(np.ceil(side.max())) + 1
+    images = np.empty((len(data), size, size, data.images.shape[3]), dtype=np.uint8)
+    for n, img in enumerate(data.images):
+        padded = np.pad(img, ((pad, pad), (pad, pad), (0, 0)))
+        r0, c0 = round(float(top[n])) + pad, round(float(left[n])) + pad
+        s = round(float(side[n]))
+        crop = padded[r0 : r0 + s, c0 : c0 + s]
+        out = resize(crop, (size, size), order=1, anti_aliasing=s > size, preserve_range=True)
+        images[n] = np.clip(np.round(out), 0, 255).astype(np.uint8)
+    # the same integer crop as the pixels, so that labels and pixels agree
+    left_i = np.round(left)
+    top_i = np.round(top)
+    scale = size / np.round(side)
+    landmarks = data.landmarks.copy()
+    landmarks[..., 0] = (landmarks[..., 0] - left_i[:, None]) * scale[:, None]
+    landmarks[..., 1] = (landmarks[..., 1] - top_i[:, None]) * scale[:, None]
+    bbox = data.bbox.astype(np.float64).copy()
+    bbox[:, [0, 2]] = (bbox[:, [0, 2]] - left_i[:, None]) * scale[:, None]
+    bbox[:, [1, 3]] = (bbox[:, [1, 3]] - top_i[:, None]) * scale[:, None]
+    return HeadPoseData(
+        images=images,
+        pose=data.pose.copy(),
+        landmarks=landmarks.astype(data.landmarks.dtype),
+        visible=data.visible.copy(),
+        bbox=bbox.astype(data.bbox.dtype),
+        identity=data.identity.copy(),
     )
