@@ -116,7 +116,9 @@ def test_same_images_for_any_number_of_workers():
 def test_samplers_stay_in_their_ranges(kind):
     poses = faces.sample_poses(kind, 4000, np.random.default_rng(0))
     assert poses.shape == (4000, 3)
-    limit = np.array([15.0, 90.0, 10.0]) if kind == "yaw" else faces.RANGES
+    limit = {"yaw": np.array([15.0, 90.0, 10.0]), "frontal": np.array([30.0, 45.0, 20.0])}.get(
+        kind, faces.RANGES
+    )
     assert np.all(np.abs(poses) <= limit + 1e-9)
 
 
@@ -132,7 +134,7 @@ def test_samplers_have_their_shapes():
     near_frontal = lambda p: np.mean(np.all(np.abs(p) < [15, 15, 10], axis=1))  # noqa: E731
     assert near_frontal(faces.sample_poses("ssv", 20000, rng)) < 0.3 * near_frontal(uniform)
     with pytest.raises(ValueError, match="pose kind"):
-        faces.sample_poses("frontal", 3, rng)
+        faces.sample_poses("sideways", 3, rng)
 
 
 def test_cache_is_hit_on_the_second_call(monkeypatch):

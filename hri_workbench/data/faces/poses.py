@@ -25,6 +25,9 @@ Samplers (``kind``):
              kept with probability 1 − exp(−½ Σ (θᵢ/σᵢ)²), σ = (25°, 30°, 10°);
 ``yaw``      Chapter 5's McGill-like task (§5.4.3): yaw uniform over [−90°, 90°], pitch and roll
              small (normal, σ = 5° and 3°, within ±15° and ±10°).
+``frontal``  Chapter 5's face-landmark task (§5.4.4): LFW and NET hold faces found by a face
+             detector, mostly near frontal; independent normals σ = (10°, 15°, 6°) truncated to
+             (±30°, ±45°, ±20°) — our choice, the thesis gives no distribution.
 """
 
 from __future__ import annotations
@@ -34,12 +37,14 @@ import numpy as np
 __all__ = ["POSE_KINDS", "RANGES", "rotation_matrices", "sample_poses"]
 
 RANGES = np.array([60.0, 75.0, 20.0])  # Biwi's half-ranges of pitch, yaw, roll (§4.5)
-POSE_KINDS = ("uniform", "biwi", "s2g", "ssv", "yaw")
+POSE_KINDS = ("uniform", "biwi", "s2g", "ssv", "yaw", "frontal")
 
 _BIWI_SIGMA = np.array([23.92, 28.50, 8.48]) / np.sqrt(2 / np.pi)
 _S2G_MEANS = np.array([[35.0, 60.0, 0.0], [-35.0, -60.0, 0.0]])
 _S2G_SIGMA = np.array([12.0, 12.0, 6.0])
 _SSV_SIGMA = np.array([25.0, 30.0, 10.0])
+_FRONTAL_SIGMA = np.array([10.0, 15.0, 6.0])
+_FRONTAL_RANGES = np.array([30.0, 45.0, 20.0])
 
 
 def _inside(poses: np.ndarray, limits: np.ndarray) -> np.ndarray:
@@ -83,6 +88,13 @@ def sample_poses(kind: str, n: int, rng: np.random.Generator) -> np.ndarray:
             return rng.uniform(size=len(c)) < keep
 
         return _rejection(n, rng, lambda m: rng.uniform(-RANGES, RANGES, size=(m, 3)), accept)
+    if kind == "frontal":
+        return _rejection(
+            n,
+            rng,
+            lambda m: rng.normal(0.0, _FRONTAL_SIGMA, size=(m, 3)),
+            lambda c: _inside(c, _FRONTAL_RANGES),
+        )
     # yaw-only
     yaw = rng.uniform(-90.0, 90.0, size=n)
     pitch = np.clip(rng.normal(0.0, 5.0, size=n), -15.0, 15.0)
