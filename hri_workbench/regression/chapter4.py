@@ -338,7 +338,6 @@ def fold_protocol(
 
 
 def _hog_svr_mse(train, val, test) -> float:
-    from ..data.faces import HeadPoseData  # noqa: F401  (type of the parts)
     from .baselines import make_hog_svr
 
     images = np.concatenate([train.images, val.images])
@@ -430,13 +429,11 @@ class Setup:
 
     def pretrained_net(self, image_size: int):
         """The pretrained network (not fine-tuned), for VGG-SVR."""
-        from .backbones import build_backbone
-        from .pretraining import load_pretrained
+        from .pretraining import build_pretrained
 
-        cfg = dataclasses.replace(self.backbone, input_size=image_size, output_dim=len(ANGLES))
-        net = build_backbone(cfg)
-        load_pretrained(net, self.pretrained)
-        return net.eval()
+        return build_pretrained(
+            self.backbone, self.pretrained, input_size=image_size, output_dim=len(ANGLES)
+        ).eval()
 
 
 @dataclass

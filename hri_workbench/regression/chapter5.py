@@ -22,7 +22,6 @@ Sizes are ``hw.profile().deepgum`` (:class:`Chapter5Sizes`).
 
 from __future__ import annotations
 
-import dataclasses
 import time
 from dataclasses import dataclass, field
 
@@ -30,9 +29,15 @@ import numpy as np
 import pandas as pd
 import torch
 
-from ..profiles import register_sizes, seed_everything
+from ..profiles import register_sizes
 from .deepgum import METHODS, RobustConfig, train_robust
-from .training import PrefixFeatures, TrainConfig, predict, prefix_features
+from .training import (
+    PrefixFeatures,
+    TrainConfig,
+    predict,
+    prefix_features,
+    standardized_mirror,
+)
 
 __all__ = [
     "THESIS_TABLE_5_4",
@@ -183,16 +188,15 @@ class Net:
 
     def build(self, seed: int):
         """A fresh network: seeded initialisation of what the pretext did not train."""
-        from .backbones import build_backbone
-        from .pretraining import load_pretrained
+        from .pretraining import build_pretrained
 
-        seed_everything(seed)
-        cfg = dataclasses.replace(
-            self.backbone, input_size=self.image_size, output_dim=self.output_dim
+        return build_pretrained(
+            self.backbone,
+            self.pretrained,
+            input_size=self.image_size,
+            output_dim=self.output_dim,
+            seed=seed,
         )
-        net = build_backbone(cfg)
-        load_pretrained(net, self.pretrained)
-        return net
 
     def prefix(self, images: np.ndarray, mirror: bool = True) -> PrefixFeatures:
         """The frozen blocks' outputs for ``images`` (and their mirror images)."""
@@ -270,13 +274,7 @@ def fit_robust(
     def std(a):
         return ((np.asarray(a, dtype=np.float64) - mean) / scale).astype(np.float32)
 
-    mt = None
-    if mirror_targets is not None:
-        m_t, s_t = torch.as_tensor(mean, dtype=torch.float32), torch.as_tensor(scale).float()
-
-        def mt(t):
-            raw = torch.as_tensor(mirror_targets(t * s_t + m_t), dtype=torch.float32)
-            return (raw - m_t) / s_t
+    mt = None if mirror_targets is None else standardized_mirror(mirror_targets, mean, scale)
 
     cfg = RobustConfig(
         method=method,

@@ -35,7 +35,13 @@ from ..profiles import seed_everything
 from .backbones import BackboneConfig, RegressionNet, build_backbone
 from .training import images_to_tensor
 
-__all__ = ["PretrainConfig", "PretrainResult", "load_pretrained", "pretrain_classification"]
+__all__ = [
+    "PretrainConfig",
+    "PretrainResult",
+    "build_pretrained",
+    "load_pretrained",
+    "pretrain_classification",
+]
 
 _IDENTITY_SEED_OFFSET = 10_000  # pretext people are drawn apart from every regression set
 
@@ -256,3 +262,26 @@ def load_pretrained(net: RegressionNet, state_dict: dict[str, torch.Tensor]) -> 
     own.update(taken)
     net.load_state_dict(own)
     return sorted(taken)
+
+
+def build_pretrained(
+    backbone: BackboneConfig,
+    state_dict: dict[str, torch.Tensor] | None,
+    *,
+    input_size: int,
+    output_dim: int,
+    seed: int | None = None,
+) -> RegressionNet:
+    """A fresh network of ``backbone`` for ``input_size`` images and ``output_dim`` targets,
+    with the pretrained trunk ``state_dict`` loaded (:func:`load_pretrained`; None: none).
+
+    ``seed`` (if given) seeds everything first, so that the layers the pretext task did not
+    train (BN, REG) start alike.
+    """
+    if seed is not None:
+        seed_everything(seed)
+    cfg = dataclasses.replace(backbone, input_size=input_size, output_dim=output_dim)
+    net = build_backbone(cfg)
+    if state_dict is not None:
+        load_pretrained(net, state_dict)
+    return net

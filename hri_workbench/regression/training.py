@@ -48,6 +48,7 @@ __all__ = [
     "images_to_tensor",
     "predict",
     "prefix_features",
+    "standardized_mirror",
     "weighted_l2",
 ]
 
@@ -491,6 +492,19 @@ def _as_pair(data: Any, name: str) -> tuple[Any, torch.Tensor]:
     if n == 0:
         raise ValueError(f"{name} holds no samples")
     return images, _as_targets(targets, n, f"{name} targets")
+
+
+def standardized_mirror(mirror_targets: Callable, mean, scale) -> Callable:
+    """``mirror_targets`` for standardised targets z = (t − mean) / scale: the dataset's rule
+    acts on targets in their own units, so z is mapped back, mirrored and standardised again."""
+    m = torch.as_tensor(np.asarray(mean), dtype=torch.float32)
+    s = torch.as_tensor(np.asarray(scale), dtype=torch.float32)
+
+    def mirror(z):
+        raw = torch.as_tensor(mirror_targets(z * s + m), dtype=torch.float32)
+        return (raw - m) / s
+
+    return mirror
 
 
 def _batch(images: Any, idx: torch.Tensor) -> torch.Tensor:

@@ -19,7 +19,7 @@ from sklearn.dummy import DummyRegressor
 from ..profiles import seed_everything
 from .backbones import BackboneConfig, build_backbone
 from .pretraining import load_pretrained
-from .training import TrainConfig, check_uint8_images, fit, predict
+from .training import TrainConfig, check_uint8_images, fit, predict, standardized_mirror
 
 __all__ = ["DeepRegressor", "mean_pose_baseline"]
 
@@ -98,15 +98,9 @@ class DeepRegressor(RegressorMixin, BaseEstimator):
         else:
             self.target_mean_ = np.zeros(y.shape[1], dtype=np.float32)
             self.target_scale_ = np.ones(y.shape[1], dtype=np.float32)
-        mean = torch.from_numpy(self.target_mean_.astype(np.float32))
-        scale = torch.from_numpy(self.target_scale_)
-
         mirror = None
         if self.mirror_targets is not None:
-
-            def mirror(t):  # the flip acts on targets in their own units
-                raw = torch.as_tensor(self.mirror_targets(t * scale + mean), dtype=torch.float32)
-                return (raw - mean) / scale
+            mirror = standardized_mirror(self.mirror_targets, self.target_mean_, self.target_scale_)
 
         val = None
         if X_val is not None:
