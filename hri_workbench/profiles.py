@@ -63,7 +63,10 @@ _NOTEBOOK_TIMEOUTS = {"ci": 300, "class": 1800, "full": 24 * 3600}
 
 _SECTIONS: dict[str, dict[str, Any]] = {}
 # sections registered by a module other than hri_workbench.<section>
-_SECTION_MODULES = {"inverse": "hri_workbench.regression.chapter4"}
+_SECTION_MODULES = {
+    "inverse": "hri_workbench.regression.chapter4",
+    "deepgum": "hri_workbench.regression.chapter5",
+}
 
 
 def register_sizes(section: str, sizes: Mapping[str, Any]) -> None:

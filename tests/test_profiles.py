@@ -1,6 +1,8 @@
 from __future__ import annotations
 
 import random
+import subprocess
+import sys
 from dataclasses import dataclass
 
 import numpy as np
@@ -41,6 +43,15 @@ def test_sizes_grow_from_ci_to_full():
 def test_unknown_section_lists_the_known_ones():
     with pytest.raises(AttributeError, match=r"no section 'nonexistent'.*intro"):
         _ = hw.profile("ci").nonexistent
+
+
+@pytest.mark.parametrize("section", ["intro", "regression", "inverse", "deepgum"])
+def test_every_chapter_section_resolves_in_a_fresh_interpreter(section):
+    # a notebook asks hw.profile().<section> before importing the module that registers it
+    code = f"import hri_workbench as hw; print(type(hw.profile('ci').{section}).__name__)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip().endswith("Sizes")
 
 
 def test_to_dict_is_plain_data():
