@@ -123,10 +123,10 @@ register_sizes(
         "class": Chapter5Sizes(
             landmark_images=2000,
             landmark_identities=40,
-            rates=(0.1, 0.3, 0.5),
+            rates=(0.0, 0.1, 0.3, 0.5),
             outlier_types=("l-UGO", "g-UGO", "NGO"),
-            yaw_images=1500,
-            yaw_identities=30,
+            yaw_images=3000,
+            yaw_identities=60,
             folds=3,
             yaw_outlier_rate=0.2,
             yaw_noise_std=3.0,
@@ -314,27 +314,37 @@ def fit_robust(
     return fit, {k: v.detach().clone() for k, v in net.state_dict().items()}
 
 
-def _fit_all(net_spec, train, val, test_inputs, sizes, seed, info, **kw) -> list[RobustFit]:
-    """L2, Biweight and DeepGUM on one data set; DeepGUM starts from the L2 weights."""
-    l2, l2_state = fit_robust(
-        "L2", net_spec, train, val, test_inputs, sizes, seed=seed, info=info, **kw
-    )
-    bw, _ = fit_robust(
-        "Biweight", net_spec, train, val, test_inputs, sizes, seed=seed, info=info, **kw
-    )
-    gum, _ = fit_robust(
-        "DeepGUM",
-        net_spec,
-        train,
-        val,
-        test_inputs,
-        sizes,
-        seed=seed,
-        info=info,
-        l2_state=l2_state,
-        **kw,
-    )
-    gum.seconds += l2.seconds  # its initialisation is the L2 training
+def _fit_all(
+    net_spec, train, val, test_inputs, sizes, seed, info, *, reuse=None, **kw
+) -> list[RobustFit]:
+    """L2, Biweight and DeepGUM on one data set; DeepGUM starts from the L2 weights.
+
+    ``reuse`` holds fits already trained on these very labels (same data, seed and settings),
+    by method ("L2", "Biweight"; DeepGUM, whose fit depends on the granularity, by
+    "DeepGUM/<granularity>"): they are returned again (copies with ``info`` updated) instead of
+    being retrained. An empty dict given is filled in.
+    """
+    from copy import copy
+
+    def once(method, key, **extra):
+        if reuse is not None and key in reuse:
+            fit, state = reuse[key]
+            fit = copy(fit)
+            fit.info = {**fit.info, **(info or {})}
+            return fit, state
+        out = fit_robust(
+            method, net_spec, train, val, test_inputs, sizes, seed=seed, info=info, **kw, **extra
+        )
+        if method == "DeepGUM":
+            out[0].seconds += l2.seconds  # its initialisation is the L2 training
+        if reuse is not None:
+            reuse[key] = out
+        return out
+
+    l2, l2_state = once("L2", "L2")
+    bw, _ = once("Biweight", "Biweight")
+    gran = kw.get("granularity", "image")
+    gum, _ = once("DeepGUM", f"DeepGUM/{gran}", l2_state=l2_state)
     return [l2, bw, gum]
 
 
@@ -395,6 +405,7 @@ def run_figure_5_8(
     pre_val = net_spec.prefix(val.images, mirror=False)
     pre_test = net_spec.prefix(test.images, mirror=False)
     rows, fits = [], {}
+    clean = {}  # at rate 0 every type leaves the labels as they are: L2 and Biweight train once
     cells = [(t, r) for t in sizes.outlier_types for r in sizes.rates]
     for i, (kind, rate) in enumerate(tqdm(cells, desc="Fig. 5.8", disable=not progress)):
         y_tr, mask = corrupt(kind, train.landmarks, rate, size, seed=seed + 10 * i)
@@ -412,6 +423,7 @@ def run_figure_5_8(
             granularity=gran,
             mirror_targets=landmark_mirror_targets(size),
             mirror_weights=landmark_mirror_weights if gran == "landmark" else None,
+            reuse=clean if rate == 0 else None,
         )
         for f in group:
             pred = f.predictions.reshape(len(test), -1, 2)
