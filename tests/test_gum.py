@@ -357,3 +357,9 @@ def test_inlier_proba_checks_the_dimension(fitted):
         gum.inlier_proba(np.zeros((4, 3)))
     with pytest.raises(ValueError, match="NaN or infinity"):
         gum.inlier_proba(np.array([[np.nan, 0.0]]))
+
+
+def test_the_estimator_is_importable_from_the_regression_package():
+    import hri_workbench as hw
+
+    assert hw.regression.GaussianUniformMixture is GaussianUniformMixture  # DESIGN §5

@@ -12,7 +12,12 @@ import importlib.util
 from . import sizes as sizes  # registers hw.profile().regression
 
 # public names of DESIGN §5, importable from the package itself: hw.regression.GLLiM
-_EXPORTS = {"GLLiM": "gllim", "DeepInverseRegressor": "deep_ir", "DeepRegressor": "vanilla"}
+_EXPORTS = {
+    "GLLiM": "gllim",
+    "GaussianUniformMixture": "gum",
+    "DeepInverseRegressor": "deep_ir",
+    "DeepRegressor": "vanilla",
+}
 
 
 def __getattr__(name: str):
