@@ -1,0 +1,35 @@
+"""Chapter 3: audio-visual gaze control by deep reinforcement learning.
+
+``hw.gaze.SimulatedGazeEnv`` (the Appendix A.1 environment, :mod:`.env`), the DQN networks
+(:mod:`.networks`, §3.4) and their training (:mod:`.dqn`, §3.3), the handcrafted policies of
+Table 3.5 (:mod:`.policies`), the geometry derived from NAO (:mod:`.geometry`) and the
+notebook's experiments (:mod:`.chapter3`). Submodules load on first use.
+"""
+
+from __future__ import annotations
+
+import importlib
+import importlib.util
+
+_EXPORTS = {
+    "SimulatedGazeEnv": "env",
+    "SingleGazeEnv": "env",
+    "DQNConfig": "dqn",
+    "Agent": "dqn",
+    "train_dqn": "dqn",
+    "make_network": "networks",
+    "HANDCRAFTED": "policies",
+    "evaluate_policy": "policies",
+}
+
+
+def __getattr__(name: str):
+    if name in _EXPORTS:
+        return getattr(importlib.import_module(f".{_EXPORTS[name]}", __name__), name)
+    if not name.startswith("_") and importlib.util.find_spec(f"{__name__}.{name}") is not None:
+        return importlib.import_module(f".{name}", __name__)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted([*_EXPORTS, "chapter3", "dqn", "env", "geometry", "networks", "policies"])

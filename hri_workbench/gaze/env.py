@@ -1,0 +1,480 @@
+"""The simulated audio-visual gaze environment of §3.5 and Appendix A.1, vectorised with numpy.
+
+Written by hand (no library simulates this environment): people move by Algorithm 3 in the
+field [−ξ, ξ]², ξ = 1.4; the robot turns its head θ_t within [−1, 1]² and sees the rectangle
+F_t around it (sizes and steps from NAO: :mod:`.geometry`); a speech-source detector hears the
+speakers' directions on the horizontal axis only (A.1).
+
+One step, for every environment at once:
+
+1. the action moves θ by one head step (§3.3; stopped at the limits of [−1, 1]²), or
+   :meth:`SimulatedGazeEnv.step_to` makes it jump (the *infinite speed* of Table 3.5);
+2. each person stays or moves (Algorithm 3) with A.1's probabilities: never seen (their head
+   never inside F): still; head in F_t: 95 %; farther than τ from θ_t: 25 %; near F or
+   unreachable (outside [−1, 1]²): 85 %. A move is h ← h + δ(ḣ + 𝒩(0, σ²)), ḣ ← (h_new −
+   h)/δ; a stay draws a new direction ḣ ~ 𝒰([−1, −0.5] ∪ [0.5, 1])². Leaving sideways, a
+   person wraps to the other side (same velocity) or turns back, with equal chance; leaving
+   vertically, they turn back. Each person's pose then moves to the closest (eq. A.1) of M
+   poses drawn from the pose set (:mod:`.poses`);
+3. speech: each episode draws one of three situations with equal chance — nobody, one person
+   or two persons speaking (A.1); each speaker's status follows a two-state Markov chain;
+   the detector misses a speaking person with probability ``ssl_miss`` and reports a false
+   source (not tied to a person, anywhere in [−1, 1]²) with probability ``false_speech``;
+4. the observation O_{t+1} = (Θ, V, W) (§3.3): the landmarks of every person that lie in
+   F_{t+1} and are visible in the pose, minus the detector's misses (a whole face with
+   probability ``face_miss``, any landmark with ``landmark_miss``), on the K_v × L_v × J grid;
+   the detected speech directions on the K_a × L_a audio grid (a whole column: no elevation);
+5. the reward (eq. 3.1) R_t = F_{t+1} + α Σ_{t+1}: F the faces detected (a person with at
+   least one of nose, eyes, ears detected), Σ = 1 when a detected speech source lies in the
+   view (a person's source is at their head; the agent's audio grid only tells its column).
+
+Choices where the thesis gives no number (documented in the constructor): δ = 0.05 s of
+person motion per step (people then move 0.025–0.05 units a step, a quarter to a half of a
+head step, so that the robot can track them), σ = 0.2, speeds clipped to 1 unit/s, τ = 0.75
+(about a view width from the view's centre), M = 10 candidate poses, person sizes 0.5–1.0
+units of body height (45°–90°: standing 1–2 m from NAO), α = 1 for ``reward="speaker"`` (a
+speaker in view is worth one more face; the thesis only says α > 0), episodes of 100 steps
+(30 s at NAO's 0.3 s per step, §3.6.3). Every episode starts with no face in view (§3.6.3).
+"""
+
+from __future__ import annotations
+
+from typing import ClassVar
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from . import geometry as geo
+from .poses import distance_matrix
+
+REWARDS = ("face", "speaker")
+LANDMARK_MODES = ("body", "face")
+SPEAKER_ALPHA = 1.0  # our α for reward="speaker" (the thesis: α > 0)
+
+# A.1's probabilities of moving
+P_MOVE_IN_VIEW = 0.95
+P_MOVE_FAR = 0.25
+P_MOVE_NEAR = 0.85
+
+
+def _signed_uniform(rng, shape, low=0.5, high=1.0):
+    """𝒰([−high, −low] ∪ [low, high]) (Algorithm 3's initial and new velocities)."""
+    return rng.uniform(low, high, size=shape) * rng.choice((-1.0, 1.0), size=shape)
+
+
+class SimulatedGazeEnv(VectorEnv):
+    """``n_envs`` simulated gaze-control environments stepped at once (Appendix A.1).
+
+    Observations are dicts of arrays with a leading ``n_envs`` axis: ``"motor"`` θ_t (float32,
+    (n, 2)), ``"visual"`` V_t (int8, (n, K_v, L_v, J)), ``"audio"`` W_t (int8, (n, K_a, L_a));
+    see :mod:`.geometry` for the grid conventions. Actions: :data:`~.geometry.ACTIONS`.
+    ``info`` holds ``faces``, ``persons``, ``speaker_in_view`` (the terms of eq. 3.1 at t + 1)
+    for every environment. Episodes end by truncation after ``episode_steps`` steps and reset
+    in the same step (``metadata["autoreset_mode"]`` is SAME_STEP): the returned observation
+    is the new episode's first and ``info["final_obs"]`` / ``info["_final_obs"]`` hold the
+    last one.
+
+    Parameters
+    ----------
+    n_envs : int, default 1
+    reward : {"face", "speaker"}
+        *Face_reward* (α = 0) or *Speaker_reward* (α > 0), eq. (3.1).
+    alpha : float, optional
+        α of eq. (3.1); default 0 for "face", :data:`SPEAKER_ALPHA` for "speaker".
+    episode_steps : int, default 100
+    landmarks : {"body", "face"}
+        "face" observes only the face landmarks (the dashed curves of Fig. 3.5).
+    grid, audio_grid : (int, int), default (7, 5)
+        K × L of the visual and audio grids (§3.6.3).
+    max_persons : int, default 3
+        N is drawn uniformly in 1 … max_persons per episode (Algorithm 3).
+    xi, dt, velocity_std, max_speed, tau : float
+        ξ, δ, σ of Algorithm 3, the speed limit (units/s) and A.1's distance τ.
+    pose_candidates : int, default 10
+        M of Algorithm 3.
+    n_poses, pose_seed : int
+        The pose set (:func:`~.poses.make_pose_set`).
+    size_range : (float, float), default (0.5, 1.0)
+        A person's apparent body height (field units), uniform per person and episode.
+    face_miss, landmark_miss : float
+        Probabilities that the detector misses a whole face, or any one landmark, at a step.
+    speech_start, speech_stop : float
+        Markov chain of a speaker's status: silent → speaking, speaking → silent.
+    ssl_miss, false_speech : float
+        The speech detector misses a speaking person; reports a source tied to nobody.
+    seed : int, optional
+        Seed used by the first :meth:`reset` without one.
+    """
+
+    metadata: ClassVar[dict] = {"autoreset_mode": AutoresetMode.SAME_STEP, "render_modes": []}
+
+    def __init__(
+        self,
+        n_envs: int = 1,
+        reward: str = "face",
+        alpha: float | None = None,
+        episode_steps: int = 100,
+        landmarks: str = "body",
+        grid: tuple[int, int] = geo.GRID,
+        audio_grid: tuple[int, int] = geo.GRID,
+        max_persons: int = 3,
+        xi: float = geo.XI,
+        dt: float = 0.05,
+        velocity_std: float = 0.2,
+        max_speed: float = 1.0,
+        tau: float = 0.75,
+        pose_candidates: int = 10,
+        n_poses: int = 2000,
+        pose_seed: int = 0,
+        size_range: tuple[float, float] = (0.5, 1.0),
+        face_miss: float = 0.1,
+        landmark_miss: float = 0.05,
+        speech_start: float = 0.15,
+        speech_stop: float = 0.15,
+        ssl_miss: float = 0.1,
+        false_speech: float = 0.05,
+        seed: int | None = None,
+    ) -> None:
+        if int(n_envs) < 1:
+            raise ValueError(f"n_envs must be >= 1, got {n_envs}")
+        if reward not in REWARDS:
+            raise ValueError(f"reward must be one of {REWARDS}, got {reward!r}")
+        if landmarks not in LANDMARK_MODES:
+            raise ValueError(f"landmarks must be one of {LANDMARK_MODES}, got {landmarks!r}")
+        if alpha is None:
+            alpha = 0.0 if reward == "face" else SPEAKER_ALPHA
+        if alpha < 0 or (reward == "face" and alpha != 0):
+            raise ValueError(f"alpha must be 0 for reward='face' and >= 0 otherwise, got {alpha}")
+        if int(episode_steps) < 1:
+            raise ValueError(f"episode_steps must be >= 1, got {episode_steps}")
+        if int(max_persons) < 1:
+            raise ValueError(f"max_persons must be >= 1, got {max_persons}")
+        for name, value in (
+            ("face_miss", face_miss),
+            ("landmark_miss", landmark_miss),
+            ("speech_start", speech_start),
+            ("speech_stop", speech_stop),
+            ("ssl_miss", ssl_miss),
+            ("false_speech", false_speech),
+        ):
+            if not 0.0 <= value <= 1.0:
+                raise ValueError(f"{name} must be a probability in [0, 1], got {value}")
+        if xi < 1.0:
+            raise ValueError(f"xi must be >= 1 (people's field contains the reach), got {xi}")
+        if min(*grid, *audio_grid) < 1:
+            raise ValueError(f"grid sizes must be positive, got {grid} and {audio_grid}")
+        self.num_envs = int(n_envs)
+        self.reward_kind = reward
+        self.alpha = float(alpha)
+        self.episode_steps = int(episode_steps)
+        self.landmarks = landmarks
+        self.grid = tuple(int(g) for g in grid)
+        self.audio_grid = tuple(int(g) for g in audio_grid)
+        self.max_persons = int(max_persons)
+        self.xi, self.dt, self.velocity_std = float(xi), float(dt), float(velocity_std)
+        self.max_speed, self.tau = float(max_speed), float(tau)
+        self.pose_candidates = int(pose_candidates)
+        self.size_range = tuple(float(s) for s in size_range)
+        self.face_miss, self.landmark_miss = float(face_miss), float(landmark_miss)
+        self.speech_start, self.speech_stop = float(speech_start), float(speech_stop)
+        self.ssl_miss, self.false_speech = float(ssl_miss), float(false_speech)
+        self.view_half = geo.VIEW_HALF.copy()
+        self.step_size = geo.STEP.copy()
+        self._deltas = geo.action_deltas(self.step_size)
+        self.poses, self._pose_dist = distance_matrix(n_poses, pose_seed)
+        self._pose_coords = self.poses.coords.astype(np.float64)
+        observable = np.ones(geo.J, dtype=bool)
+        if landmarks == "face":
+            observable[list(geo.LIMBS)] = False
+        self._observable = observable
+        self._face = np.zeros(geo.J, dtype=bool)
+        self._face[list(geo.FACE)] = True
+
+        self.single_observation_space = spaces.Dict(
+            {
+                "motor": spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32),
+                "visual": spaces.MultiBinary((*self.grid, geo.J)),
+                "audio": spaces.MultiBinary(self.audio_grid),
+            }
+        )
+        self.single_action_space = spaces.Discrete(len(geo.ACTIONS))
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self._seed = seed
+        self._rng = np.random.default_rng(seed)
+        self._allocate()
+        self._reset_envs(np.ones(self.num_envs, dtype=bool))
+
+    # ----------------------------------------------------------------------------------------
+    # state
+
+    def _allocate(self) -> None:
+        n, p = self.num_envs, self.max_persons
+        self.theta = np.zeros((n, 2))
+        self.t = np.zeros(n, dtype=np.int64)
+        self.active = np.zeros((n, p), dtype=bool)
+        self.head = np.zeros((n, p, 2))
+        self.velocity = np.zeros((n, p, 2))
+        self.size = np.ones((n, p))
+        self.pose = np.zeros((n, p), dtype=np.int64)
+        self.seen = np.zeros((n, p), dtype=bool)
+        self.speaker = np.zeros((n, p), dtype=bool)
+        self.speaking = np.zeros((n, p), dtype=bool)
+        self.sources = np.full((n, p + 1, 2), np.nan)  # detected sources (people's, then false)
+        self.detected = np.zeros((n, p, geo.J), dtype=bool)
+
+    def _reset_envs(self, mask: np.ndarray) -> None:
+        """Start new episodes in the environments of ``mask`` (Algorithm 3's initialisation)."""
+        idx = np.flatnonzero(mask)
+        if len(idx) == 0:
+            return
+        rng, m, p = self._rng, len(idx), self.max_persons
+        count = rng.integers(1, p + 1, size=m)
+        active = np.arange(p)[None, :] < count[:, None]
+        self.active[idx] = active
+        self.head[idx] = rng.uniform(-1.0, 1.0, size=(m, p, 2))
+        self.velocity[idx] = _signed_uniform(rng, (m, p, 2))
+        self.size[idx] = rng.uniform(*self.size_range, size=(m, p))
+        self.pose[idx] = rng.integers(0, len(self.poses), size=(m, p))
+        self.seen[idx] = False
+        # speech: nobody, one or two speakers, drawn among the episode's people (A.1)
+        speakers = rng.integers(0, 3, size=m)
+        rank = np.argsort(np.where(active, rng.random((m, p)), np.inf), axis=1).argsort(axis=1)
+        self.speaker[idx] = active & (rank < speakers[:, None])
+        self.speaking[idx] = self.speaker[idx] & (rng.random((m, p)) < 0.5)
+        self.t[idx] = 0
+        self.theta[idx] = self._faceless_start(idx)
+
+    def _faceless_start(self, idx: np.ndarray, candidates: int = 32) -> np.ndarray:
+        """Head orientations with no face in view (§3.6.3): the first of ``candidates``
+        uniform draws that sees no visible face landmark (the one that sees fewest if none)."""
+        rng = self._rng
+        cand = rng.uniform(-1.0, 1.0, size=(len(idx), candidates, 2))
+        points = self._landmark_positions(idx)[:, :, list(geo.FACE)]  # (m, p, 5, 2)
+        vis = self.poses.visible[self.pose[idx]][:, :, list(geo.FACE)] & self.active[idx][..., None]
+        seen = geo.in_view(points[:, None], cand[:, :, None, None, :], self.view_half)
+        faces = (seen & vis[:, None]).any(axis=3).sum(axis=2)  # (m, candidates)
+        best = np.where((faces == 0).any(axis=1), np.argmax(faces == 0, axis=1), faces.argmin(1))
+        return cand[np.arange(len(idx)), best]
+
+    def _landmark_positions(self, idx=slice(None)) -> np.ndarray:
+        """Field positions of every landmark, (n, p, J, 2)."""
+        return (
+            self.head[idx][:, :, None, :]
+            + self.size[idx][:, :, None, None] * self._pose_coords[self.pose[idx]]
+        )
+
+    # ----------------------------------------------------------------------------------------
+    # dynamics
+
+    def _move_people(self) -> None:
+        """Algorithm 3, one step, with A.1's probabilities of moving."""
+        rng, n, p = self._rng, self.num_envs, self.max_persons
+        in_view = geo.in_view(self.head, self.theta[:, None, :], self.view_half)
+        self.seen |= in_view & self.active
+        far = np.linalg.norm(self.head - self.theta[:, None, :], axis=2) > self.tau
+        unreachable = (np.abs(self.head) > 1.0).any(axis=2)
+        prob = np.where(
+            in_view,
+            P_MOVE_IN_VIEW,
+            np.where(unreachable, P_MOVE_NEAR, np.where(far, P_MOVE_FAR, P_MOVE_NEAR)),
+        )
+        prob = np.where(self.seen & self.active, prob, 0.0)
+        move = rng.random((n, p)) < prob
+        noise = rng.normal(0.0, self.velocity_std, size=(n, p, 2))
+        velocity = np.clip(self.velocity + noise, -self.max_speed, self.max_speed)
+        new = self.head + self.dt * velocity
+        # leaving sideways: wrap around (same velocity) or turn back, equal chance
+        out_u = np.abs(new[..., 0]) > self.xi
+        wrap = out_u & (rng.random((n, p)) < 0.5)
+        back = out_u & ~wrap
+        new[..., 0] = np.where(wrap, -np.sign(new[..., 0]) * self.xi, new[..., 0])
+        new[..., 0] = np.where(back, self.head[..., 0], new[..., 0])
+        velocity[..., 0] = np.where(back, -velocity[..., 0], velocity[..., 0])
+        # leaving vertically: turn back
+        out_v = np.abs(new[..., 1]) > self.xi
+        new[..., 1] = np.where(out_v, self.head[..., 1], new[..., 1])
+        velocity[..., 1] = np.where(out_v, -velocity[..., 1], velocity[..., 1])
+        stay_velocity = _signed_uniform(rng, (n, p, 2))
+        self.head = np.where(move[..., None], new, self.head)
+        self.velocity = np.where(move[..., None], velocity, stay_velocity)
+        # pose continuity: the closest (eq. A.1) of M random poses
+        cand = rng.integers(0, len(self.poses), size=(n, p, self.pose_candidates))
+        d = self._pose_dist[self.pose[..., None], cand]
+        self.pose = np.take_along_axis(cand, d.argmin(axis=2)[..., None], axis=2)[..., 0]
+
+    def _update_speech(self) -> None:
+        rng = self._rng
+        u = rng.random(self.speaking.shape)
+        self.speaking = self.speaker & np.where(
+            self.speaking, u >= self.speech_stop, u < self.speech_start
+        )
+
+    def _observe(self):
+        """O_t, F_t, N_t and Σ_t for every environment."""
+        rng, n, p = self._rng, self.num_envs, self.max_persons
+        points = self._landmark_positions()
+        visible = self.poses.visible[self.pose] & self.active[..., None] & self._observable
+        inside = geo.in_view(points, self.theta[:, None, None, :], self.view_half)
+        kept = rng.random((n, p, geo.J)) >= self.landmark_miss
+        face_kept = rng.random((n, p)) >= self.face_miss
+        kept &= ~self._face | face_kept[..., None]
+        det = visible & inside & kept
+        self.detected = det
+        k, l = geo.view_cells(points, self.theta[:, None, None, :], self.grid, self.view_half)  # noqa: E741
+        visual = np.zeros((n, *self.grid, geo.J), dtype=np.int8)
+        e, q, j = np.nonzero(det)
+        visual[e, k[e, q, j], l[e, q, j], j] = 1
+        faces = (det & self._face).any(axis=2).sum(axis=1)
+        persons = det.any(axis=2).sum(axis=1)
+        # speech sources: the speaking people heard, then one false source tied to nobody
+        heard = self.speaking & (rng.random((n, p)) >= self.ssl_miss)
+        heard &= np.abs(self.head[..., 0]) <= 1.0  # the acoustic field is the reach
+        false = rng.random(n) < self.false_speech
+        sources = np.concatenate([self.head, rng.uniform(-1.0, 1.0, size=(n, 1, 2))], axis=1)
+        on = np.concatenate([heard, false[:, None]], axis=1)
+        self.sources = np.where(on[..., None], sources, np.nan)
+        audio = np.zeros((n, *self.audio_grid), dtype=np.int8)
+        col, _ = geo.audio_columns(sources[..., 0], self.audio_grid[0])
+        e, s = np.nonzero(on)
+        audio[e, col[e, s], :] = 1
+        speaker_in_view = (on & geo.in_view(sources, self.theta[:, None, :], self.view_half)).any(
+            axis=1
+        )
+        obs = {
+            "motor": self.theta.astype(np.float32),
+            "visual": visual,
+            "audio": audio,
+        }
+        info = {"faces": faces, "persons": persons, "speaker_in_view": speaker_in_view}
+        return obs, info
+
+    # ----------------------------------------------------------------------------------------
+    # gymnasium API
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        """Start new episodes everywhere; ``seed`` reseeds the simulator's generator."""
+        if seed is not None:
+            self._rng = np.random.default_rng(seed)
+        self._reset_envs(np.ones(self.num_envs, dtype=bool))
+        return self._observe()
+
+    def step(self, actions):
+        """Move each head by one step of its action, then advance the world (see the module
+        docstring)."""
+        a = np.asarray(actions)
+        if a.shape != (self.num_envs,):
+            raise ValueError(f"actions must have shape ({self.num_envs},), got {a.shape}")
+        if not np.issubdtype(a.dtype, np.integer) or a.min() < 0 or a.max() >= len(self._deltas):
+            raise ValueError(f"actions must be integers in 0 … {len(self._deltas) - 1}, got {a}")
+        return self._advance(self.theta + self._deltas[a])
+
+    def step_to(self, targets):
+        """Like :meth:`step`, but each head jumps to its target (clipped to [−1, 1]²): the
+        *infinite speed* of Table 3.5."""
+        t = np.asarray(targets, dtype=np.float64)
+        if t.shape != (self.num_envs, 2):
+            raise ValueError(f"targets must have shape ({self.num_envs}, 2), got {t.shape}")
+        if not np.isfinite(t).all():
+            raise ValueError("targets must be finite")
+        return self._advance(t)
+
+    def _advance(self, theta):
+        self.theta = np.clip(theta, -1.0, 1.0)
+        self._move_people()
+        self._update_speech()
+        obs, info = self._observe()
+        reward = info["faces"] + self.alpha * info["speaker_in_view"]
+        self.t += 1
+        truncated = self.t >= self.episode_steps
+        terminated = np.zeros(self.num_envs, dtype=bool)
+        if truncated.any():
+            info["final_obs"] = obs
+            info["_final_obs"] = truncated.copy()
+            info["final_info"] = {k: v.copy() for k, v in info.items() if k[0] != "_"}
+            self._reset_envs(truncated)
+            fresh, _ = self._observe()
+            keep = ~truncated
+            # environments that did not end keep this step's observation
+            obs = {
+                k: np.where(keep.reshape(-1, *([1] * (v.ndim - 1))), v, fresh[k])
+                for k, v in obs.items()
+            }
+        return obs, reward.astype(np.float64), terminated, truncated, info
+
+    def snapshot(self, i: int = 0) -> dict:
+        """The state of environment ``i`` for drawing (Fig. 3.3): θ, the view's half-size, the
+        active people's landmarks (p, J, 2) with their visibility and detections, heads,
+        who speaks, and the detected speech sources (rows of NaN where none)."""
+        a = self.active[i]
+        return {
+            "theta": self.theta[i].copy(),
+            "view_half": self.view_half.copy(),
+            "landmarks": self._landmark_positions()[i][a],
+            "visible": self.poses.visible[self.pose[i]][a],
+            "detected": self.detected[i][a],
+            "heads": self.head[i][a].copy(),
+            "speaking": self.speaking[i][a].copy(),
+            "sources": self.sources[i][~np.isnan(self.sources[i][:, 0])],
+            "xi": self.xi,
+            "t": int(self.t[i]),
+        }
+
+
+class SingleGazeEnv(gym.Env):
+    """One simulated environment as a :class:`gymnasium.Env` (passes ``check_env``).
+
+    Takes :class:`SimulatedGazeEnv`'s keyword arguments (``n_envs`` excepted). The episode
+    truncates after ``episode_steps`` steps; call :meth:`reset` then (no autoreset).
+    """
+
+    metadata: ClassVar[dict] = {"render_modes": []}
+
+    def __init__(self, **kwargs) -> None:
+        if "n_envs" in kwargs:
+            raise TypeError("SingleGazeEnv is one environment: do not pass n_envs")
+        self._vec = SimulatedGazeEnv(n_envs=1, **kwargs)
+        self.observation_space = self._vec.single_observation_space
+        self.action_space = self._vec.single_action_space
+
+    @property
+    def vector(self) -> SimulatedGazeEnv:
+        """The underlying one-environment :class:`SimulatedGazeEnv`."""
+        return self._vec
+
+    @staticmethod
+    def _first(tree: dict) -> dict:
+        return {k: v[0] for k, v in tree.items()}
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        self._vec._rng = self.np_random
+        self._vec._reset_envs(np.ones(1, dtype=bool))
+        obs, info = self._vec._observe()
+        return self._first(obs), self._first(info)
+
+    def step(self, action):
+        if not self.action_space.contains(action):
+            raise ValueError(f"action must be in {self.action_space}, got {action!r}")
+        vec = self._vec
+        vec.theta = np.clip(vec.theta + vec._deltas[int(action)], -1.0, 1.0)
+        return self._finish()
+
+    def step_to(self, target):
+        """The head jumps to ``target`` (infinite speed, Table 3.5)."""
+        t = np.asarray(target, dtype=np.float64).reshape(1, 2)
+        self._vec.theta = np.clip(t, -1.0, 1.0)
+        return self._finish()
+
+    def _finish(self):
+        vec = self._vec
+        vec._move_people()
+        vec._update_speech()
+        obs, info = vec._observe()
+        reward = float(info["faces"][0] + vec.alpha * info["speaker_in_view"][0])
+        vec.t += 1
+        truncated = bool(vec.t[0] >= vec.episode_steps)
+        return self._first(obs), reward, False, truncated, self._first(info)
