@@ -1,0 +1,89 @@
+"""Speed of the simulated gaze environment (Appendix A.1) and of one DQN training (§3.6.3).
+
+    .venv/bin/python benchmarks/bench_gaze.py [--steps S] [--train [STEPS]]
+
+1. Environment steps per second with random actions: the single ``gymnasium.Env`` form
+   (:class:`~hri_workbench.gaze.env.SingleGazeEnv`), and :class:`SimulatedGazeEnv` with 1 and 256
+   environments (one vector step of 256 environments is 256 steps). BLAS and OpenMP are held to
+   one thread, so the figures are per core. The issue asks ≥ 50 000 steps/s with 256 environments.
+2. ``--train``: the wall time of one LFNet training (default 150 000 environment steps, the
+   thesis's length; the thesis: "approximately 45 minutes" on its CPU) with the default
+   :class:`~hri_workbench.gaze.dqn.DQNConfig`, on both cores.
+
+Timings are wall-clock and move with the machine's load (the script prints the load average).
+Not part of the test suite.
+"""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("MKL_NUM_THREADS", "1")
+
+import argparse  # noqa: E402
+import time  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+
+def env_rate(n_envs: int, steps: int, single: bool = False) -> float:
+    """Environment steps per second (random actions)."""
+    from hri_workbench.gaze.env import SimulatedGazeEnv, SingleGazeEnv
+
+    rng = np.random.default_rng(0)
+    if single:
+        env = SingleGazeEnv(seed=0)
+        env.reset(seed=0)
+        actions = rng.integers(0, 5, steps)
+        start = time.perf_counter()
+        for a in actions:
+            _, _, _, trunc, _ = env.step(int(a))
+            if trunc:
+                env.reset()
+        return steps / (time.perf_counter() - start)
+    env = SimulatedGazeEnv(n_envs=n_envs, seed=0)
+    env.reset(seed=0)
+    vector_steps = max(1, steps // n_envs)
+    actions = rng.integers(0, 5, (vector_steps, n_envs))
+    start = time.perf_counter()
+    for a in actions:
+        env.step(a)
+    return vector_steps * n_envs / (time.perf_counter() - start)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=200_000, help="environment steps per rate")
+    parser.add_argument("--train", type=int, nargs="?", const=150_000, default=None)
+    args = parser.parse_args()
+    print(f"load average {os.getloadavg()[0]:.2f}")
+    # warm up: the pose set and its distance matrix are built once per process
+    env_rate(16, 1_000)
+    single = env_rate(1, args.steps // 20, single=True)
+    one = env_rate(1, args.steps // 20)
+    many = env_rate(256, args.steps)
+    print(f"SingleGazeEnv            {single:10.0f} steps/s")
+    print(f"SimulatedGazeEnv(1)      {one:10.0f} steps/s")
+    print(f"SimulatedGazeEnv(256)    {many:10.0f} steps/s  ({many / one:.0f}x one environment)")
+    if args.train:
+        import torch
+
+        from hri_workbench.gaze.dqn import DQNConfig, train_dqn
+        from hri_workbench.gaze.env import SimulatedGazeEnv
+
+        torch.set_num_threads(2)
+        cfg = DQNConfig(total_steps=args.train, net="LFNet", seed=0)
+        env = SimulatedGazeEnv(n_envs=cfg.n_envs, reward="face", seed=0)
+        start = time.perf_counter()
+        agent = train_dqn(env, cfg)
+        seconds = time.perf_counter() - start
+        print(
+            f"LFNet, {args.train} steps: {seconds:.0f} s ({args.train / seconds:.0f} steps/s); "
+            f"final reward {agent.final_reward:.3f}"
+        )
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,114 @@
+"""Drawings of the simulated environment: the fields of Fig. A.1 and episodes as in Fig. 3.3.
+
+:func:`draw_frame` draws one :meth:`~.env.SimulatedGazeEnv.snapshot`: the people's field
+[−ξ, ξ]² (black), the reachable field [−1, 1]² (blue), the camera's view F_t (red), each
+person's skeleton (detected landmarks filled, the others hollow; faces larger), speakers ringed
+and the detected speech sources as circles at the top of their audio column. :func:`record`
+runs a policy and keeps the snapshots; :func:`frame_strip` and :func:`animate` show them.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .geometry import FACE
+
+# the skeleton's bones in the COCO order of geometry.LANDMARKS
+BONES = (
+    (0, 1), (1, 2), (2, 3), (3, 4), (1, 5), (5, 6), (6, 7), (1, 8), (8, 9), (9, 10),
+    (1, 11), (11, 12), (12, 13), (0, 14), (14, 16), (0, 15), (15, 17),
+)  # fmt: skip
+PERSON_COLOURS = ("tab:orange", "tab:green", "tab:purple")
+
+
+def draw_frame(ax, snap: dict, title: str | None = None):
+    """Draw one snapshot on ``ax`` (a matplotlib Axes); returns ``ax``."""
+    import matplotlib.patches as mpatches
+
+    ax.clear()
+    xi = snap["xi"]
+    ax.add_patch(mpatches.Rectangle((-xi, -xi), 2 * xi, 2 * xi, fill=False, ec="black", lw=1))
+    ax.add_patch(mpatches.Rectangle((-1, -1), 2, 2, fill=False, ec="tab:blue", lw=1, ls="--"))
+    (tu, tv), (hu, hv) = snap["theta"], snap["view_half"]
+    ax.add_patch(
+        mpatches.Rectangle((tu - hu, tv - hv), 2 * hu, 2 * hv, fill=False, ec="red", lw=2)
+    )
+    face = np.zeros(snap["landmarks"].shape[1], dtype=bool)
+    face[list(FACE)] = True
+    for n, (pts, vis, det) in enumerate(
+        zip(snap["landmarks"], snap["visible"], snap["detected"], strict=True)
+    ):
+        colour = PERSON_COLOURS[n % len(PERSON_COLOURS)]
+        for a, b in BONES:
+            if vis[a] and vis[b]:
+                ax.plot(pts[[a, b], 0], pts[[a, b], 1], color=colour, lw=1, alpha=0.6)
+        size = np.where(face, 28, 12)
+        ax.scatter(*pts[vis & det].T, s=size[vis & det], color=colour, zorder=3)
+        ax.scatter(*pts[vis & ~det].T, s=size[vis & ~det], facecolors="none", edgecolors=colour)
+        if snap["speaking"][n]:
+            ax.scatter(*snap["heads"][n], s=300, facecolors="none", edgecolors="k", lw=1.5)
+    for u, _v in snap["sources"]:
+        ax.scatter([u], [1.0], s=90, facecolors="none", edgecolors="tab:red", marker="o", lw=1.5)
+    ax.set_xlim(-xi - 0.05, xi + 0.05)
+    ax.set_ylim(-xi - 0.05, xi + 0.05)
+    ax.set_aspect("equal")
+    ax.set_xticks([])
+    ax.set_yticks([])
+    if title:
+        ax.set_title(title, fontsize=8)
+    return ax
+
+
+def record(env, policy=None, steps: int = 40, seed: int = 0, speed: str = "equal") -> list:
+    """Run environment 0 of ``env`` (a :class:`~.env.SimulatedGazeEnv`) for ``steps`` steps
+    and keep its snapshots (with the step's reward under ``"reward"``).
+
+    ``policy`` is an object with ``reset(obs)`` and ``act(obs, info)`` (a trained agent's
+    policy or a handcrafted one, which has ``act_target`` for ``speed="infinite"``); None
+    draws random actions.
+    """
+    rng = np.random.default_rng(seed)
+    obs, info = env.reset(seed=seed)
+    if policy is not None:
+        policy.reset(obs)
+    frames = [dict(env.snapshot(0), reward=np.nan)]
+    for _ in range(steps):
+        if policy is None:
+            obs, reward, _, trunc, info = env.step(rng.integers(0, 5, env.num_envs))
+        elif speed == "infinite":
+            obs, reward, _, trunc, info = env.step_to(policy.act_target(obs, info))
+        else:
+            obs, reward, _, trunc, info = env.step(policy.act(obs, info))
+        if trunc[0]:
+            break
+        frames.append(dict(env.snapshot(0), reward=float(reward[0])))
+    return frames
+
+
+def frame_strip(frames: list, every: int = 5, columns: int = 6):
+    """A row of frames (Fig. 3.3); returns the matplotlib Figure."""
+    import matplotlib.pyplot as plt
+
+    chosen = frames[::every][:columns]
+    fig, axes = plt.subplots(1, len(chosen), figsize=(2.2 * len(chosen), 2.4))
+    for ax, snap in zip(np.atleast_1d(axes), chosen, strict=True):
+        draw_frame(ax, snap, title=f"t = {snap['t']}, R = {snap['reward']:.0f}")
+    fig.tight_layout()
+    return fig
+
+
+def animate(frames: list, interval: int = 200):
+    """A matplotlib ``FuncAnimation`` of the frames (show it with ``.to_jshtml()``)."""
+    import matplotlib.pyplot as plt
+    from matplotlib.animation import FuncAnimation
+
+    fig, ax = plt.subplots(figsize=(4, 4))
+
+    def update(i):
+        snap = frames[i]
+        draw_frame(ax, snap, title=f"t = {snap['t']}  reward {snap['reward']:.0f}")
+        return ()
+
+    anim = FuncAnimation(fig, update, frames=len(frames), interval=interval, blit=False)
+    plt.close(fig)
+    return anim
