@@ -30,9 +30,7 @@ def draw_frame(ax, snap: dict, title: str | None = None):
     ax.add_patch(mpatches.Rectangle((-xi, -xi), 2 * xi, 2 * xi, fill=False, ec="black", lw=1))
     ax.add_patch(mpatches.Rectangle((-1, -1), 2, 2, fill=False, ec="tab:blue", lw=1, ls="--"))
     (tu, tv), (hu, hv) = snap["theta"], snap["view_half"]
-    ax.add_patch(
-        mpatches.Rectangle((tu - hu, tv - hv), 2 * hu, 2 * hv, fill=False, ec="red", lw=2)
-    )
+    ax.add_patch(mpatches.Rectangle((tu - hu, tv - hv), 2 * hu, 2 * hv, fill=False, ec="red", lw=2))
     face = np.zeros(snap["landmarks"].shape[1], dtype=bool)
     face[list(FACE)] = True
     for n, (pts, vis, det) in enumerate(
