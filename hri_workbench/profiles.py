@@ -66,6 +66,7 @@ _SECTIONS: dict[str, dict[str, Any]] = {}
 _SECTION_MODULES = {
     "inverse": "hri_workbench.regression.chapter4",
     "deepgum": "hri_workbench.regression.chapter5",
+    "gaze": "hri_workbench.gaze.chapter3",
 }
 
 

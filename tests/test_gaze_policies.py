@@ -383,6 +383,8 @@ def test_evaluate_policy_averages_per_step_and_resets_ended_episodes(speed):
     assert result.speaker_in_view == pytest.approx(0.5)  # env 0 only
     assert result.reward == pytest.approx(0.5 + 0.5 * 0.5)
     np.testing.assert_allclose(result.speaker_per_env, [1.0, 0.0])
+    assert result.rewards.shape == (6, 2)
+    np.testing.assert_allclose(result.rewards.mean(axis=0), result.reward_per_env)
     assert result.episodes == 2  # env 0 at steps 3 and 6
     assert [m.tolist() for m in policy.done_masks] == [[True, False], [True, False]]
     with pytest.raises(ValueError):

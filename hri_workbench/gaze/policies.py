@@ -485,6 +485,7 @@ class EvaluationResult:
     reward_per_env: np.ndarray = field(repr=False)
     faces_per_env: np.ndarray = field(repr=False)
     speaker_per_env: np.ndarray = field(repr=False)
+    rewards: np.ndarray = field(repr=False, default=None)  # (steps, n_envs): R_t per step
 
     def as_dict(self) -> dict:
         return {
@@ -529,7 +530,8 @@ def evaluate_policy(
     Returns
     -------
     EvaluationResult
-        Mean reward, faces and speaker-in-view per step.
+        Mean reward, faces and speaker-in-view per step; ``rewards`` keeps every R_t,
+        shape (steps, n_envs), as :func:`~.dqn.evaluate` does.
     """
     if speed not in ("equal", "infinite"):
         raise ValueError(f"speed must be 'equal' or 'infinite', got {speed!r}")
@@ -537,6 +539,7 @@ def evaluate_policy(
     policy.reset(obs)
     n = _theta(obs).shape[0]
     reward = np.zeros(n)
+    rewards = np.zeros((steps, n))
     faces = np.zeros(n)
     speaker = np.zeros(n)
     episodes = 0
@@ -545,11 +548,12 @@ def evaluate_policy(
         from tqdm.auto import tqdm
 
         iterator = tqdm(iterator, desc=f"{getattr(policy, 'name', 'policy')} ({speed})")
-    for _ in iterator:
+    for i in iterator:
         if speed == "equal":
             obs, r, terminated, truncated, info = env.step(policy.act(obs))
         else:
             obs, r, terminated, truncated, info = env.step_to(policy.act_target(obs))
+        rewards[i] = r
         reward += np.asarray(r, dtype=np.float64)
         faces += np.asarray(info["faces"], dtype=np.float64)
         speaker += np.asarray(info["speaker_in_view"], dtype=np.float64)
@@ -573,4 +577,5 @@ def evaluate_policy(
         reward_per_env=reward / denom,
         faces_per_env=faces / denom,
         speaker_per_env=speaker / denom,
+        rewards=rewards,
     )
