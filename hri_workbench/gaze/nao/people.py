@@ -1,0 +1,560 @@
+"""The people of the NAO gaze scene: articulated humanoids moved by Algorithm 3 on the floor.
+
+Part 1 (:mod:`hri_workbench.gaze.env`) moves abstract heads by Algorithm 3 (thesis Appendix A.1)
+in the field [−ξ, ξ]² (1 unit = 90°). Here the same motion is carried over to the floor around
+the robot: a person's state is (azimuth a, distance r) — the robot at the origin facing +x, a > 0
+to its left (the world frame of the NAO scene) — with a ∈ [−ξ·π/2, ξ·π/2] (ξ = 1.4, so ±126°:
+people can stand where the head, reaching ±90°, cannot look) and r ∈ [0.8, 3.5] m. Azimuth plays
+the part of the field's horizontal axis and distance that of its vertical one:
+
+* a person moves or stays with A.1's probabilities (:func:`move_probabilities`): never seen:
+  still; head in the camera view: 95 %; farther than τ from the head direction: 25 %; near the
+  view, or unreachable (beyond the head's ±90°): 85 %. The caller tells :meth:`Crowd.step`
+  whose head the camera sees and where the head points, so the crowd needs no camera;
+* a move is Algorithm 3's h ← h + δ(ḣ + 𝒩(0, σ²)), ḣ ← (h_new − h)/δ with the velocity ḣ =
+  (tangential, radial) in m/s (ȧ = tangential / r); a stay draws a new velocity, each component
+  ~ 𝒰([−1, −0.5] ∪ [0.5, 1]) × ``speed``;
+* leaving sideways (|a| > ξ·π/2), a person wraps to the other side with the same velocity or
+  turns back, with equal chance; leaving in distance they turn back (as part 1 does vertically:
+  nobody appears from nowhere in the middle of the room);
+* initial positions are Algorithm 3's 𝒰([−1, 1]²): azimuths within the head's reach (±90°) and
+  distances in the middle 1/ξ of [0.8, 3.5] m (1.19–3.11 m), at least ``min_separation`` apart.
+
+Speeds: each velocity component is 0.3–0.6 m/s (``speed`` = 0.6), so people walk at 0.42–0.85
+m/s, clipped to 0.6 m/s per component (0.85 m/s). That is a slow walk — comfortable free walking
+is about 1.3–1.4 m/s (Bohannon, *Age and Ageing* 26, 1997) — as people move about a room near a
+robot rather than cross it. It also keeps the people's angular speeds close to part 1's: a
+velocity component moves a person 0.09–0.18 m a step, 2.6–5.2° of azimuth at 2 m, where part 1
+moves 0.025–0.05 units (2.25–4.5°) a step, below one head step (8.6°), so that the robot can
+follow them. σ = 0.12 m/s (part 1's σ = 0.2 relative to its unit speeds, times 0.6). One step is
+δ = 0.3 s of scene time, NAO's delay between observations (§3.6.3).
+
+Bodies: each person is a :class:`~hri_workbench.data.humanoid.Humanoid` of a random
+:data:`~hri_workbench.data.humanoid.BODY_SHAPES` preset. Walking swings their legs (the gait
+phase advances by 2π per gait cycle of ``cycle_length`` × height walked: two steps of 0.3 H,
+0.51 m for a 1.7 m adult, a slow walk's steps) and their arms; they turn towards where they walk
+at up to ``turn_rate`` rad/s. Standing, they turn towards their *attention*: the robot plus an
+offset redrawn on average every ``attention_interval`` seconds — near the robot (𝒩(0, 0.3 rad))
+with probability 1 − ``p_turn_away``, anywhere (so that back and side views occur) otherwise;
+the head turns to the attention within the neck's range. Gestures: the arms move smoothly (at most
+``arm_rate`` rad/s) to a new posture (rest, talking, arms crossed, pointing, waving) drawn on
+average every ``gesture_interval`` seconds, twice as often while speaking.
+
+Speech is part 1's: per episode nobody, one or two people speak (equal chance; two needs two
+people), each speaker's status following a two-state Markov chain with part 1's probabilities
+(:data:`SPEECH_START`, :data:`SPEECH_STOP`), starting speaking with probability 1/2.
+
+People do not avoid each other once moving (Algorithm 3 has no interaction between people).
+"""
+
+from __future__ import annotations
+
+import inspect
+
+import numpy as np
+
+from hri_workbench.data.humanoid import BODY_SHAPES, LANDMARK_LINKS, Humanoid
+
+from .. import geometry as geo
+from ..env import P_MOVE_FAR, P_MOVE_IN_VIEW, P_MOVE_NEAR, SimulatedGazeEnv
+
+__all__ = [
+    "DISTANCE_RANGE",
+    "GESTURES",
+    "NAO_HEAD_HEIGHT",
+    "SPEECH_START",
+    "SPEECH_STOP",
+    "STEP_SECONDS",
+    "TAU",
+    "Crowd",
+    "move_probabilities",
+]
+
+_ENV_DEFAULTS = {
+    k: v.default for k, v in inspect.signature(SimulatedGazeEnv.__init__).parameters.items()
+}
+#: A speaker's silent → speaking and speaking → silent probabilities per step: part 1's defaults
+#: (:class:`~hri_workbench.gaze.env.SimulatedGazeEnv`'s ``speech_start``, ``speech_stop``).
+SPEECH_START = float(_ENV_DEFAULTS["speech_start"])
+SPEECH_STOP = float(_ENV_DEFAULTS["speech_stop"])
+#: A.1's distance τ (field units) beyond which a person rarely moves: part 1's default.
+TAU = float(_ENV_DEFAULTS["tau"])
+#: One step of the NAO scene: the delay between two observations (thesis §3.6.3).
+STEP_SECONDS = 0.3
+#: The people's distances from the robot (m).
+DISTANCE_RANGE = (0.8, 3.5)
+#: Height of NAO's HeadYaw axis above the soles, standing (Aldebaran, NAO documentation: joints):
+#: where a person's head elevation is measured from.
+NAO_HEAD_HEIGHT = 0.4596
+
+#: Arm postures (left flexion, right flexion, left elbow, right elbow, left abduction, right
+#: abduction; radians, see :meth:`Humanoid.set_pose`) and their probabilities.
+GESTURES = {
+    "rest": ((0.0, 0.0, 0.1, 0.1, 0.08, 0.08), 0.40),
+    "talking": ((0.35, 0.35, 1.3, 1.3, 0.15, 0.15), 0.22),
+    "arms_crossed": ((0.5, 0.5, 1.9, 1.9, 0.05, 0.05), 0.14),
+    "point_left": ((1.45, 0.0, 0.1, 0.1, 0.15, 0.08), 0.07),
+    "point_right": ((0.0, 1.45, 0.1, 0.1, 0.08, 0.15), 0.07),
+    "wave_left": ((0.5, 0.0, 1.8, 0.1, 1.2, 0.08), 0.05),
+    "wave_right": ((0.0, 0.5, 0.1, 1.8, 0.08, 1.2), 0.05),
+}
+_GESTURE_ANGLES = np.array([g for g, _ in GESTURES.values()], dtype=np.float64)
+_GESTURE_P = np.array([w for _, w in GESTURES.values()], dtype=np.float64)
+_GESTURE_P /= _GESTURE_P.sum()
+ARM_SWING = 0.25  # shoulder flexion swing while walking, opposite to the legs (radians)
+
+
+def _signed_uniform(rng, shape, low=0.5, high=1.0):
+    """𝒰([−high, −low] ∪ [low, high]) (Algorithm 3's initial and new velocities)."""
+    return rng.uniform(low, high, size=shape) * rng.choice((-1.0, 1.0), size=shape)
+
+
+def _wrap(angle):
+    return (np.asarray(angle) + np.pi) % (2 * np.pi) - np.pi
+
+
+def move_probabilities(seen, in_view, head_uv, theta_uv, tau: float = TAU) -> np.ndarray:
+    """A.1's probability that each person moves this step.
+
+    Parameters
+    ----------
+    seen : (n,) bool
+        Whether the person's head has ever been in the camera view (this step included).
+    in_view : (n,) bool
+        Whether it is in the view now.
+    head_uv : (n, 2)
+        The head's direction in part-1 field units (u to the robot's right, v up; 1 = 90°).
+    theta_uv : (2,)
+        The robot's head direction in the same units.
+    tau : float
+        A.1's distance τ.
+
+    Returns
+    -------
+    (n,) float: 0 if never seen; 0.95 in view; otherwise 0.85 if unreachable (|u| or |v| > 1)
+    or within τ of θ, 0.25 if farther.
+    """
+    seen = np.asarray(seen, dtype=bool)
+    in_view = np.asarray(in_view, dtype=bool)
+    h = np.asarray(head_uv, dtype=np.float64)
+    far = np.linalg.norm(h - np.asarray(theta_uv, dtype=np.float64), axis=-1) > tau
+    unreachable = (np.abs(h) > 1.0).any(axis=-1)
+    prob = np.where(
+        in_view,
+        P_MOVE_IN_VIEW,
+        np.where(unreachable, P_MOVE_NEAR, np.where(far, P_MOVE_FAR, P_MOVE_NEAR)),
+    )
+    return np.where(seen | in_view, prob, 0.0)
+
+
+class Crowd:
+    """The people of one NAO episode (see the module docstring).
+
+    Parameters
+    ----------
+    client_id : int
+        The pybullet client the humanoids live in.
+    n_persons_range : (int, int), default (1, 3)
+        The number of people is uniform in this range, both ends included (Algorithm 3: 1–3).
+    seed : int, optional
+        Seeds the crowd's generator (used until :meth:`reset` is given another).
+    xi : float, default 1.4
+        The people's azimuths lie in [−ξ·π/2, ξ·π/2] (part 1's ξ).
+    distance_range : (float, float), default (0.8, 3.5)
+    dt : float, default 0.3
+        δ, seconds of scene time per step (§3.6.3); :meth:`step` may override it.
+    speed, velocity_std : float
+        Velocity components are drawn in [0.5, 1] × ``speed`` m/s; σ of the velocity noise.
+    max_speed : float, optional
+        Per-component speed limit (m/s); default ``speed``, as part 1 clips at its top speed.
+    tau : float
+        A.1's τ (field units).
+    head_height : float
+        Height (m) from which people's head elevations are measured (NAO's HeadYaw axis).
+    body_shapes : sequence of str
+        The :data:`BODY_SHAPES` presets people are drawn from (uniformly).
+    speech_start, speech_stop : float
+        The speakers' Markov chain (part 1's defaults).
+    attention_interval, p_turn_away, gesture_interval : float
+        Mean seconds between attention changes; the chance a new attention turns the person
+        away from the robot; mean seconds between gestures.
+    turn_rate, arm_rate : float
+        Largest turn of the body (rad/s) and of an arm joint (rad/s).
+    cycle_length : float
+        A gait cycle (two steps), as a fraction of the person's height.
+    min_separation : float
+        Smallest distance (m) between two people's initial positions.
+    """
+
+    def __init__(
+        self,
+        client_id: int,
+        n_persons_range: tuple[int, int] = (1, 3),
+        seed: int | None = None,
+        *,
+        xi: float = geo.XI,
+        distance_range: tuple[float, float] = DISTANCE_RANGE,
+        dt: float = STEP_SECONDS,
+        speed: float = 0.6,
+        velocity_std: float = 0.12,
+        max_speed: float | None = None,
+        tau: float = TAU,
+        head_height: float = NAO_HEAD_HEIGHT,
+        body_shapes=tuple(BODY_SHAPES),
+        speech_start: float = SPEECH_START,
+        speech_stop: float = SPEECH_STOP,
+        attention_interval: float = 6.0,
+        p_turn_away: float = 0.25,
+        gesture_interval: float = 5.0,
+        turn_rate: float = 3.0,
+        arm_rate: float = 3.0,
+        cycle_length: float = 0.6,
+        min_separation: float = 0.6,
+    ) -> None:
+        lo, hi = (int(v) for v in n_persons_range)
+        if not 1 <= lo <= hi:
+            raise ValueError(
+                f"n_persons_range must be (lo, hi) with 1 <= lo <= hi, got {n_persons_range}"
+            )
+        r0, r1 = (float(v) for v in distance_range)
+        if not 0.0 < r0 < r1:
+            raise ValueError(f"distance_range must be 0 < near < far, got {distance_range}")
+        if xi < 1.0:
+            raise ValueError(f"xi must be >= 1 (the people's field contains the reach), got {xi}")
+        for name, value in (("speech_start", speech_start), ("speech_stop", speech_stop),
+                            ("p_turn_away", p_turn_away)):  # fmt: skip
+            if not 0.0 <= value <= 1.0:
+                raise ValueError(f"{name} must be a probability in [0, 1], got {value}")
+        positive = {
+            "dt": dt,
+            "speed": speed,
+            "attention_interval": attention_interval,
+            "gesture_interval": gesture_interval,
+            "turn_rate": turn_rate,
+            "arm_rate": arm_rate,
+            "cycle_length": cycle_length,
+        }
+        for name, value in positive.items():
+            if not value > 0:
+                raise ValueError(f"{name} must be positive, got {value}")
+        unknown = [s for s in body_shapes if s not in BODY_SHAPES]
+        if unknown or not body_shapes:
+            raise ValueError(
+                f"body_shapes must be names among {tuple(BODY_SHAPES)}, got {body_shapes}"
+            )
+        self.client_id = int(client_id)
+        self.n_persons_range = (lo, hi)
+        self.xi = float(xi)
+        self.azimuth_limit = self.xi * np.pi / 2
+        self.distance_range = (r0, r1)
+        self.dt = float(dt)
+        self.speed = float(speed)
+        self.velocity_std = float(velocity_std)
+        self.max_speed = self.speed if max_speed is None else float(max_speed)
+        self.tau = float(tau)
+        self.head_height = float(head_height)
+        self.body_shapes = tuple(body_shapes)
+        self.speech_start, self.speech_stop = float(speech_start), float(speech_stop)
+        self.attention_interval = float(attention_interval)
+        self.p_turn_away = float(p_turn_away)
+        self.gesture_interval = float(gesture_interval)
+        self.turn_rate, self.arm_rate = float(turn_rate), float(arm_rate)
+        self.cycle_length = float(cycle_length)
+        self.min_separation = float(min_separation)
+        self._rng = np.random.default_rng(seed)
+        self.humanoids: list[Humanoid] = []
+        self._allocate(0)
+
+    # ----------------------------------------------------------------------------------------
+    # state
+
+    def _allocate(self, n: int) -> None:
+        self._a = np.zeros(n)
+        self._r = np.zeros(n)
+        self._v = np.zeros((n, 2))  # (tangential, radial) m/s
+        self._seen = np.zeros(n, dtype=bool)
+        self._heading = np.zeros(n)
+        self._attention = np.zeros(n)  # offset from facing the robot
+        self._head_yaw = np.zeros(n)
+        self._phase = np.zeros(n)
+        self._stride = np.zeros(n)
+        self._arms = np.tile(_GESTURE_ANGLES[0], (n, 1))
+        self._arm_target = self._arms.copy()
+        self._speaker = np.zeros(n, dtype=bool)
+        self._speaking = np.zeros(n, dtype=bool)
+
+    def _draw_attention(self, rng, n: int) -> np.ndarray:
+        away = rng.random(n) < self.p_turn_away
+        return np.where(away, rng.uniform(-np.pi, np.pi, n), rng.normal(0.0, 0.3, n))
+
+    def reset(self, rng: np.random.Generator | int | None = None) -> None:
+        """New people for a new episode: their number, body shapes, positions, velocities,
+        speakers. Removes the previous humanoids. ``rng`` (a generator or a seed) becomes the
+        crowd's generator for this episode and its steps; without it the crowd's own goes on."""
+        if rng is not None:
+            self._rng = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
+        rng = self._rng
+        for h in self.humanoids:
+            h.remove()
+        n = int(rng.integers(self.n_persons_range[0], self.n_persons_range[1] + 1))
+        self._allocate(n)
+        # Algorithm 3's initialisation, 𝒰([−1, 1]²): within the head's reach in azimuth, the
+        # middle 1/ξ of the distances
+        r0, r1 = self.distance_range
+        centre, half = (r0 + r1) / 2, (r1 - r0) / 2 / self.xi
+        for _ in range(50):
+            a = rng.uniform(-np.pi / 2, np.pi / 2, n)
+            r = rng.uniform(centre - half, centre + half, n)
+            xy = np.stack([r * np.cos(a), r * np.sin(a)], axis=1)
+            gaps = np.linalg.norm(xy[:, None] - xy[None], axis=2) + np.eye(n) * 1e9
+            if n < 2 or gaps.min() >= self.min_separation:
+                break
+        self._a, self._r = a, r
+        self._v = _signed_uniform(rng, (n, 2)) * self.speed
+        self._attention = self._draw_attention(rng, n)
+        self._heading = _wrap(np.arctan2(-xy[:, 1], -xy[:, 0]) + self._attention)
+        self._phase = rng.uniform(0, 2 * np.pi, n)
+        # speech: nobody, one or two speakers among the episode's people (A.1, as part 1)
+        speakers = int(rng.integers(0, 3))
+        rank = np.argsort(rng.random(n)).argsort()
+        self._speaker = rank < speakers
+        self._speaking = self._speaker & (rng.random(n) < 0.5)
+        shapes = rng.choice(len(self.body_shapes), size=n)
+        seeds = rng.integers(0, 2**31, size=n)
+        self.humanoids = [
+            Humanoid.from_shape(self.client_id, self.body_shapes[s], seed=int(sd))
+            for s, sd in zip(shapes, seeds, strict=True)
+        ]
+        self._apply_poses()
+
+    def place(self, azimuths, distances, velocities=None, seen=None) -> None:
+        """Put the current people at given azimuths (rad) and distances (m), optionally with
+        velocities (n, 2) (tangential, radial; m/s) and ``seen`` flags, for scripted scenes."""
+        n = self.n
+        a = np.asarray(azimuths, dtype=np.float64).reshape(-1)
+        r = np.asarray(distances, dtype=np.float64).reshape(-1)
+        if a.shape != (n,) or r.shape != (n,):
+            raise ValueError(
+                f"azimuths and distances must have shape ({n},), got {a.shape} and {r.shape}"
+            )
+        if (np.abs(a) > self.azimuth_limit).any():
+            raise ValueError(f"azimuths must lie in ±{self.azimuth_limit:.4f} rad, got {a}")
+        if (r < self.distance_range[0]).any() or (r > self.distance_range[1]).any():
+            raise ValueError(f"distances must lie in {self.distance_range} m, got {r}")
+        self._a, self._r = a.copy(), r.copy()
+        if velocities is not None:
+            v = np.asarray(velocities, dtype=np.float64)
+            if v.shape != (n, 2):
+                raise ValueError(f"velocities must have shape ({n}, 2), got {v.shape}")
+            self._v = v.copy()
+        if seen is not None:
+            self._seen = np.broadcast_to(np.asarray(seen, dtype=bool), (n,)).copy()
+        self._apply_poses()
+
+    # ----------------------------------------------------------------------------------------
+    # dynamics
+
+    def step(self, dt, seen_in_view, head_direction) -> np.ndarray:
+        """Advance the people by one step.
+
+        Parameters
+        ----------
+        dt : float or None
+            Seconds of scene time (δ); None uses the crowd's ``dt`` (0.3 s).
+        seen_in_view : (n,) bool
+            Whether each person's head is in the camera view now (after the head's move).
+        head_direction : (2,)
+            The robot's (HeadYaw, HeadPitch), radians, Aldebaran's signs (yaw > 0 to the left,
+            pitch > 0 down).
+
+        Returns
+        -------
+        (n,) bool: who moved (Algorithm 3's *Move*).
+        """
+        n, rng = self.n, self._rng
+        dt = self.dt if dt is None else float(dt)
+        if not dt > 0:
+            raise ValueError(f"dt must be positive, got {dt}")
+        in_view = np.asarray(seen_in_view)
+        if in_view.shape != (n,):
+            raise ValueError(f"seen_in_view must have shape ({n},), got {in_view.shape}")
+        in_view = in_view.astype(bool)
+        hd = np.asarray(head_direction, dtype=np.float64)
+        if hd.shape != (2,) or not np.isfinite(hd).all():
+            raise ValueError(f"head_direction must be a finite (yaw, pitch) pair, got {hd}")
+        self._seen |= in_view
+        theta = -hd / (np.pi / 2)
+        prob = move_probabilities(self._seen, in_view, self.heads_uv(), theta, self.tau)
+        move = rng.random(n) < prob
+        noise = rng.normal(0.0, self.velocity_std, size=(n, 2))
+        vel = np.clip(self._v + noise, -self.max_speed, self.max_speed)
+        a_new = self._a + dt * vel[:, 0] / self._r
+        r_new = self._r + dt * vel[:, 1]
+        # leaving sideways: wrap around (same velocity) or turn back, with equal chance
+        out_a = np.abs(a_new) > self.azimuth_limit
+        wrap = out_a & (rng.random(n) < 0.5)
+        back = out_a & ~wrap
+        a_new = np.where(wrap, -np.sign(a_new) * self.azimuth_limit, a_new)
+        a_new = np.where(back, self._a, a_new)
+        vel[:, 0] = np.where(back, -vel[:, 0], vel[:, 0])
+        # leaving in distance: turn back
+        out_r = (r_new < self.distance_range[0]) | (r_new > self.distance_range[1])
+        r_new = np.where(out_r, self._r, r_new)
+        vel[:, 1] = np.where(out_r, -vel[:, 1], vel[:, 1])
+        stay_vel = _signed_uniform(rng, (n, 2)) * self.speed
+        old_xy = self.positions
+        self._a = np.where(move, a_new, self._a)
+        self._r = np.where(move, r_new, self._r)
+        self._v = np.where(move[:, None], vel, stay_vel)
+        self._animate(rng, dt, move, wrap & move, old_xy)
+        # speech: part 1's two-state Markov chain per speaker
+        u = rng.random(n)
+        self._speaking = self._speaker & np.where(
+            self._speaking, u >= self.speech_stop, u < self.speech_start
+        )
+        self._apply_poses()
+        return move
+
+    def _animate(self, rng, dt, move, wrapped, old_xy) -> None:
+        """Headings, gait, head and arms after a motion step."""
+        n = self.n
+        xy = self.positions
+        disp = xy - old_xy
+        a = self._a
+        v_xy = self._v[:, :1] * np.stack([-np.sin(a), np.cos(a)], 1) + self._v[:, 1:] * np.stack(
+            [np.cos(a), np.sin(a)], 1
+        )
+        disp = np.where(wrapped[:, None], dt * v_xy, disp)  # a wrap is a fresh entrance
+        walked = np.where(move, np.linalg.norm(disp, axis=1), 0.0)
+        walking = walked > 1e-4
+        # attention: redrawn now and then (a Poisson process of mean attention_interval)
+        change = rng.random(n) < 1.0 - np.exp(-dt / self.attention_interval)
+        self._attention = np.where(change, self._draw_attention(rng, n), self._attention)
+        gaze = _wrap(np.arctan2(-xy[:, 1], -xy[:, 0]) + self._attention)
+        target = np.where(walking, np.arctan2(disp[:, 1], disp[:, 0]), gaze)
+        max_turn = self.turn_rate * dt
+        turn = np.clip(_wrap(target - self._heading), -max_turn, max_turn)
+        self._heading = np.where(wrapped, target, _wrap(self._heading + turn))
+        self._head_yaw = np.clip(_wrap(gaze - self._heading), -1.2, 1.2)
+        heights = np.array([h.height for h in self.humanoids])
+        self._phase = (self._phase + 2 * np.pi * walked / (self.cycle_length * heights)) % (
+            2 * np.pi
+        )
+        self._stride = np.where(walking, 0.9, 0.0)
+        # gestures: a new posture now and then, twice as often while speaking
+        rate = np.where(self._speaking, 2.0, 1.0) / self.gesture_interval
+        new = rng.random(n) < 1.0 - np.exp(-dt * rate)
+        pick = rng.choice(len(_GESTURE_P), size=n, p=_GESTURE_P)
+        jitter = rng.normal(0.0, 0.1, size=(n, 6))
+        self._arm_target = np.where(new[:, None], _GESTURE_ANGLES[pick] + jitter, self._arm_target)
+        step = self.arm_rate * dt
+        self._arms = self._arms + np.clip(self._arm_target - self._arms, -step, step)
+
+    def _apply_poses(self) -> None:
+        xy = self.positions
+        for i, h in enumerate(self.humanoids):
+            arms = self._arms[i].copy()
+            swing = ARM_SWING * self._stride[i] * np.sin(self._phase[i])
+            arms[0] -= swing  # the left arm swings with the right leg
+            arms[1] += swing
+            h.set_pose(
+                xy[i, 0],
+                xy[i, 1],
+                self._heading[i],
+                walk_phase=self._phase[i],
+                arms=arms,
+                head_yaw=self._head_yaw[i],
+                stride=self._stride[i],
+            )
+
+    # ----------------------------------------------------------------------------------------
+    # queries
+
+    @property
+    def n(self) -> int:
+        """The number of people in this episode."""
+        return len(self._a)
+
+    @property
+    def positions(self) -> np.ndarray:
+        """(n, 2) floor positions (x, y), metres."""
+        return np.stack([self._r * np.cos(self._a), self._r * np.sin(self._a)], axis=1)
+
+    @property
+    def azimuths(self) -> np.ndarray:
+        """(n,) azimuths a (rad, > 0 to the robot's left)."""
+        return self._a.copy()
+
+    @property
+    def distances(self) -> np.ndarray:
+        """(n,) distances r from the robot (m)."""
+        return self._r.copy()
+
+    @property
+    def velocities(self) -> np.ndarray:
+        """(n, 2) Algorithm 3's velocities (tangential, radial), m/s."""
+        return self._v.copy()
+
+    @property
+    def arms(self) -> np.ndarray:
+        """(n, 6) the arms' gesture angles (left, right shoulder flexion; left, right elbow;
+        left, right abduction; radians), before the walking swing is added."""
+        return self._arms.copy()
+
+    @property
+    def headings(self) -> np.ndarray:
+        """(n,) the bodies' world yaw (rad)."""
+        return self._heading.copy()
+
+    @property
+    def seen(self) -> np.ndarray:
+        """(n,) whether each person's head has been in the camera view this episode."""
+        return self._seen.copy()
+
+    @property
+    def speakers(self) -> np.ndarray:
+        """(n,) who speaks at times this episode."""
+        return self._speaker.copy()
+
+    @property
+    def speaking(self) -> np.ndarray:
+        """(n,) who speaks now."""
+        return self._speaking.copy()
+
+    @property
+    def body_ids(self) -> np.ndarray:
+        """(n,) the humanoids' pybullet body ids."""
+        return np.array([h.body_id for h in self.humanoids], dtype=np.int64)
+
+    @property
+    def landmark_links(self) -> np.ndarray:
+        """(18,) the link each landmark lies on (the same skeleton for everyone)."""
+        return LANDMARK_LINKS.copy()
+
+    def landmarks(self) -> np.ndarray:
+        """(n, 18, 3) world positions of everyone's landmarks (geometry.LANDMARKS order)."""
+        if not self.humanoids:
+            return np.zeros((0, geo.J, 3))
+        return np.stack([h.landmarks() for h in self.humanoids])
+
+    def landmark_depths(self) -> np.ndarray:
+        """(n, 18) how deep each landmark lies inside its link
+        (:meth:`~hri_workbench.data.humanoid.Humanoid.landmark_depths`)."""
+        if not self.humanoids:
+            return np.zeros((0, geo.J))
+        return np.stack([h.landmark_depths() for h in self.humanoids])
+
+    def heads(self) -> np.ndarray:
+        """(n, 3) world positions of the head spheres' centres."""
+        if not self.humanoids:
+            return np.zeros((0, 3))
+        return np.stack([h.head() for h in self.humanoids])
+
+    def heads_uv(self) -> np.ndarray:
+        """(n, 2) the heads' directions from the robot's head in part-1 field units: u = −a /
+        (π/2) (to the right), v = elevation above ``head_height`` / (π/2)."""
+        if not self.humanoids:
+            return np.zeros((0, 2))
+        z = self.heads()[:, 2]
+        elevation = np.arctan2(z - self.head_height, self._r)
+        return np.stack([-self._a, elevation], axis=1) / (np.pi / 2)
