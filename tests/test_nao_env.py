@@ -104,7 +104,7 @@ def test_the_vector_form_resets_in_the_same_step(env):
     vec = env.as_vector()
     obs, info = vec.reset(seed=0)
     assert obs["visual"].shape == (1, *geo.GRID, geo.J)
-    for step in range(1, 13):
+    for _ in range(12):
         obs, r, term, trunc, info = vec.step(np.array([0]))
         assert r.shape == (1,) and not term[0]
     assert trunc[0] and info["_final_obs"][0] and env.t == 0
