@@ -44,6 +44,7 @@ __all__ = [
     "run_study",
     "run_table_3_4",
     "run_table_3_5",
+    "run_transfer",
     "train_run",
 ]
 
@@ -109,6 +110,8 @@ class Chapter3Sizes:
         multiple of ``episode_steps``).
     episode_steps : int
         Length of an episode.
+    nao_episodes, nao_episode_steps : int
+        Part 2: the seeded episodes every policy meets in the NAO scene, and their length.
     """
 
     train_steps: int
@@ -122,6 +125,8 @@ class Chapter3Sizes:
     eval_envs: int
     eval_steps: int
     episode_steps: int
+    nao_episodes: int
+    nao_episode_steps: int
 
     def __post_init__(self) -> None:
         if self.eval_steps % self.episode_steps:
@@ -146,6 +151,8 @@ register_sizes(
             eval_envs=8,
             eval_steps=100,
             episode_steps=100,
+            nao_episodes=2,
+            nao_episode_steps=20,
         ),
         "class": Chapter3Sizes(
             train_steps=30_000,
@@ -159,6 +166,8 @@ register_sizes(
             eval_envs=32,
             eval_steps=1_000,
             episode_steps=100,
+            nao_episodes=12,
+            nao_episode_steps=100,
         ),
         "full": Chapter3Sizes(
             train_steps=150_000,
@@ -172,6 +181,8 @@ register_sizes(
             eval_envs=64,
             eval_steps=2_000,
             episode_steps=100,
+            nao_episodes=50,
+            nao_episode_steps=100,
         ),
     },
 )
@@ -386,6 +397,78 @@ def run_table_3_5(sizes: Chapter3Sizes, agent_runs: dict | None = None, progress
                 )
             episodes[(name, reward, "equal")] = runs[0].episodes
     return pd.DataFrame(rows), episodes
+
+
+def run_transfer(
+    sizes: Chapter3Sizes,
+    agents: dict,
+    rewards=REWARDS,
+    progress: bool = True,
+    record: tuple | None = None,
+):
+    """Part 2 (§3.6.2): policies run, without fine-tuning, in the NAO scene
+    (:class:`~.nao.env.NaoGazeEnv`) on ``sizes.nao_episodes`` seeded episodes (seeds
+    ``EVAL_SEED + e``: the same people, speech and noise draws for every policy), at equal speed.
+
+    Parameters
+    ----------
+    agents : dict
+        Name → {reward → :class:`~.dqn.Agent`} of trained agents (part 1's, or loaded).
+    rewards : sequence of str
+    record : (name, reward, episode), optional
+        Keep that run's viewer frames (:meth:`~.nao.env.NaoGazeEnv.frame`) and camera images.
+
+    Returns
+    -------
+    (pandas.DataFrame, dict, dict)
+        One row per (policy, reward, episode) with the mean reward per step, faces and
+        speaker-in-view; the per-episode rewards by (policy, reward) for paired tests; and the
+        recording ({"frames": [...], "images": [...]}, empty without ``record``).
+    """
+    from tqdm.auto import tqdm
+
+    from .nao.env import NaoGazeEnv
+    from .policies import HANDCRAFTED
+
+    makers = {name: (lambda cls=cls: cls(seed=0)) for name, cls in HANDCRAFTED.items()}
+    rows, episodes, recording = [], {}, {"frames": [], "images": []}
+    jobs = [(name, reward) for reward in rewards for name in [*agents, *makers]]
+    bar = tqdm(total=len(jobs) * sizes.nao_episodes, desc="NAO transfer", disable=not progress)
+    for name, reward in jobs:
+        env = NaoGazeEnv(reward=reward, episode_steps=sizes.nao_episode_steps)
+        vec = env.as_vector()
+        scores = []
+        for e in range(sizes.nao_episodes):
+            policy = agents[name][reward].policy(1) if name in agents else makers[name]()
+            obs, info = vec.reset(seed=EVAL_SEED + e)
+            policy.reset(obs)
+            keep = record is not None and tuple(record) == (name, reward, e)
+            r_sum = faces = speaker = 0.0
+            for _ in range(sizes.nao_episode_steps):
+                if keep:
+                    recording["frames"].append(env.frame())
+                    recording["images"].append(env.render())
+                obs, r, _, _, info = vec.step(policy.act(obs, info))
+                r_sum += float(r[0])
+                faces += float(info["faces"][0])
+                speaker += float(info["speaker_in_view"][0])
+            n = sizes.nao_episode_steps
+            rows.append(
+                {
+                    "policy": name,
+                    "reward": reward,
+                    "episode": e,
+                    "value": r_sum / n,
+                    "faces": faces / n,
+                    "speaker_in_view": speaker / n,
+                }
+            )
+            scores.append(r_sum / n)
+            bar.update(1)
+        episodes[(name, reward)] = np.asarray(scores)
+        env.close()
+    bar.close()
+    return pd.DataFrame(rows), episodes, recording
 
 
 def replace_sizes(sizes: Chapter3Sizes, **changes) -> Chapter3Sizes:
