@@ -6,7 +6,11 @@
    (:class:`~hri_workbench.gaze.env.SingleGazeEnv`), and :class:`SimulatedGazeEnv` with 1 and 256
    environments (one vector step of 256 environments is 256 steps). BLAS and OpenMP are held to
    one thread, so the figures are per core. The issue asks ≥ 50 000 steps/s with 256 environments.
-2. ``--train``: the wall time of one LFNet training (default 150 000 environment steps, the
+2. The NAO scene (:class:`~hri_workbench.gaze.nao.env.NaoGazeEnv`, issue 7): scene steps per
+   second with random actions and no rendering (perception included: projection, ray tests,
+   speech), and head-camera frames per second at 640 × 480 (TinyRenderer). The issue aims at
+   ≥ 200 steps/s and ≥ 10 frames/s (NAOLab's rate, §3.6.3).
+3. ``--train``: the wall time of one LFNet training (default 150 000 environment steps, the
    thesis's length; the thesis: "approximately 45 minutes" on its CPU) with the default
    :class:`~hri_workbench.gaze.dqn.DQNConfig`, on both cores.
 
@@ -53,6 +57,27 @@ def env_rate(n_envs: int, steps: int, single: bool = False) -> float:
     return vector_steps * n_envs / (time.perf_counter() - start)
 
 
+def nao_rates(steps: int = 300, frames: int = 20) -> tuple[float, float]:
+    """NAO scene steps/s (no rendering) and camera frames/s at 640 × 480."""
+    from hri_workbench.gaze.nao.env import NaoGazeEnv
+
+    env = NaoGazeEnv(reward="speaker")
+    env.reset(seed=0)
+    rng = np.random.default_rng(0)
+    start = time.perf_counter()
+    for a in rng.integers(0, 5, steps):
+        _, _, _, trunc, _ = env.step(int(a))
+        if trunc:
+            env.reset()
+    step_rate = steps / (time.perf_counter() - start)
+    start = time.perf_counter()
+    for _ in range(frames):
+        env.render()
+    frame_rate = frames / (time.perf_counter() - start)
+    env.close()
+    return step_rate, frame_rate
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=200_000, help="environment steps per rate")
@@ -67,6 +92,9 @@ def main() -> None:
     print(f"SingleGazeEnv            {single:10.0f} steps/s")
     print(f"SimulatedGazeEnv(1)      {one:10.0f} steps/s")
     print(f"SimulatedGazeEnv(256)    {many:10.0f} steps/s  ({many / one:.0f}x one environment)")
+    nao_steps, nao_frames = nao_rates()
+    print(f"NaoGazeEnv               {nao_steps:10.0f} steps/s (no rendering)")
+    print(f"NAO head camera 640x480  {nao_frames:10.1f} frames/s")
     if args.train:
         import torch
 
