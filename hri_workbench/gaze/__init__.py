@@ -8,8 +8,7 @@ notebook's experiments (:mod:`.chapter3`). Submodules load on first use.
 
 from __future__ import annotations
 
-import importlib
-import importlib.util
+from .._lazy import lazy_getattr
 
 _EXPORTS = {
     "SimulatedGazeEnv": "env",
@@ -23,12 +22,7 @@ _EXPORTS = {
 }
 
 
-def __getattr__(name: str):
-    if name in _EXPORTS:
-        return getattr(importlib.import_module(f".{_EXPORTS[name]}", __name__), name)
-    if not name.startswith("_") and importlib.util.find_spec(f"{__name__}.{name}") is not None:
-        return importlib.import_module(f".{name}", __name__)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+__getattr__ = lazy_getattr(__name__, _EXPORTS)
 
 
 def __dir__() -> list[str]:
