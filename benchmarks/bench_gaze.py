@@ -102,7 +102,7 @@ def main() -> None:
         from hri_workbench.gaze.env import SimulatedGazeEnv
 
         torch.set_num_threads(2)
-        cfg = DQNConfig(total_steps=args.train, net="LFNet", seed=0)
+        cfg = DQNConfig(total_steps=args.train, net="LFNet", seed=0, progress=False)
         env = SimulatedGazeEnv(n_envs=cfg.n_envs, reward="face", seed=0)
         start = time.perf_counter()
         agent = train_dqn(env, cfg)
