@@ -60,3 +60,29 @@ def test_make_env_uses_the_profiles_episode_length():
     sizes = dataclasses.replace(hw.profile("ci").gaze, episode_steps=7, eval_steps=14)
     env = c3.make_env("speaker", 3, seed=0, sizes=sizes)
     assert env.episode_steps == 7 and env.num_envs == 3 and env.alpha > 0
+
+
+def test_run_transfer_pairs_episodes_and_replays_the_recorded_one():
+    sizes = dataclasses.replace(hw.profile("ci").gaze, nao_episodes=2, nao_episode_steps=6)
+    table, episodes, rec = c3.run_transfer(
+        sizes, {}, rewards=("face",), progress=False, record=("Ban+Body", "face", "median")
+    )
+    assert len(table) == 5 * 2  # every handcrafted policy on both episodes
+    assert set(episodes) == {(name, "face") for name in table["policy"].unique()}
+    assert all(len(v) == 2 for v in episodes.values())
+    assert len(rec["frames"]) == len(rec["images"]) == 6 and rec["episode"] in (0, 1)
+    # the replay of the recorded episode is the episode that was scored (same seed, same policy)
+    from hri_workbench.gaze.nao.env import NaoGazeEnv
+    from hri_workbench.gaze.policies import HANDCRAFTED
+
+    env = NaoGazeEnv(reward="face", episode_steps=6)
+    again = c3._nao_episode(
+        env,
+        env.as_vector(),
+        HANDCRAFTED["Ban+Body"](seed=0),
+        c3.EVAL_SEED + rec["episode"],
+        6,
+        None,
+    )
+    env.close()
+    assert again["value"] == pytest.approx(episodes[("Ban+Body", "face")][rec["episode"]])

@@ -399,6 +399,23 @@ def run_table_3_5(sizes: Chapter3Sizes, agent_runs: dict | None = None, progress
     return pd.DataFrame(rows), episodes
 
 
+def _nao_episode(env, vec, policy, seed: int, steps: int, recording: dict | None) -> dict:
+    """One seeded NAO episode of ``policy``; its mean reward, faces and speaker-in-view per
+    step (and, given ``recording``, its viewer frames and camera images)."""
+    obs, info = vec.reset(seed=seed)
+    policy.reset(obs)
+    total = {"value": 0.0, "faces": 0.0, "speaker_in_view": 0.0}
+    for _ in range(steps):
+        if recording is not None:
+            recording["frames"].append(env.frame())
+            recording["images"].append(env.render())
+        obs, r, _, _, info = vec.step(policy.act(obs, info))
+        total["value"] += float(r[0])
+        total["faces"] += float(info["faces"][0])
+        total["speaker_in_view"] += float(info["speaker_in_view"][0])
+    return {k: v / steps for k, v in total.items()}
+
+
 def run_transfer(
     sizes: Chapter3Sizes,
     agents: dict,
@@ -416,14 +433,16 @@ def run_transfer(
         Name → {reward → :class:`~.dqn.Agent`} of trained agents (part 1's, or loaded).
     rewards : sequence of str
     record : (name, reward, episode), optional
-        Keep that run's viewer frames (:meth:`~.nao.env.NaoGazeEnv.frame`) and camera images.
+        Keep that run's viewer frames (:meth:`~.nao.env.NaoGazeEnv.frame`) and camera images;
+        ``episode`` may be an index or ``"best"`` (the policy's highest-reward episode, replayed
+        from its seed once all are scored) or ``"median"``.
 
     Returns
     -------
     (pandas.DataFrame, dict, dict)
         One row per (policy, reward, episode) with the mean reward per step, faces and
         speaker-in-view; the per-episode rewards by (policy, reward) for paired tests; and the
-        recording ({"frames": [...], "images": [...]}, empty without ``record``).
+        recording ({"frames": [...], "images": [...], "episode": e}, empty without ``record``).
     """
     from tqdm.auto import tqdm
 
@@ -431,44 +450,42 @@ def run_transfer(
     from .policies import HANDCRAFTED
 
     makers = {name: (lambda cls=cls: cls(seed=0)) for name, cls in HANDCRAFTED.items()}
-    rows, episodes, recording = [], {}, {"frames": [], "images": []}
+
+    def make_policy(name, reward):
+        return agents[name][reward].policy(1) if name in agents else makers[name]()
+
+    rows, episodes = [], {}
     jobs = [(name, reward) for reward in rewards for name in [*agents, *makers]]
     bar = tqdm(total=len(jobs) * sizes.nao_episodes, desc="NAO transfer", disable=not progress)
     for name, reward in jobs:
         env = NaoGazeEnv(reward=reward, episode_steps=sizes.nao_episode_steps)
         vec = env.as_vector()
-        scores = []
         for e in range(sizes.nao_episodes):
-            policy = agents[name][reward].policy(1) if name in agents else makers[name]()
-            obs, info = vec.reset(seed=EVAL_SEED + e)
-            policy.reset(obs)
-            keep = record is not None and tuple(record) == (name, reward, e)
-            r_sum = faces = speaker = 0.0
-            for _ in range(sizes.nao_episode_steps):
-                if keep:
-                    recording["frames"].append(env.frame())
-                    recording["images"].append(env.render())
-                obs, r, _, _, info = vec.step(policy.act(obs, info))
-                r_sum += float(r[0])
-                faces += float(info["faces"][0])
-                speaker += float(info["speaker_in_view"][0])
-            n = sizes.nao_episode_steps
-            rows.append(
-                {
-                    "policy": name,
-                    "reward": reward,
-                    "episode": e,
-                    "value": r_sum / n,
-                    "faces": faces / n,
-                    "speaker_in_view": speaker / n,
-                }
-            )
-            scores.append(r_sum / n)
+            policy = make_policy(name, reward)
+            res = _nao_episode(env, vec, policy, EVAL_SEED + e, sizes.nao_episode_steps, None)
+            rows.append({"policy": name, "reward": reward, "episode": e, **res})
             bar.update(1)
-        episodes[(name, reward)] = np.asarray(scores)
         env.close()
     bar.close()
-    return pd.DataFrame(rows), episodes, recording
+    table = pd.DataFrame(rows)
+    for (name, reward), part in table.groupby(["policy", "reward"], sort=False):
+        episodes[(name, reward)] = part.sort_values("episode")["value"].to_numpy()
+    recording: dict = {"frames": [], "images": []}
+    if record is not None:
+        name, reward, which = record
+        scores = episodes[(name, reward)]
+        if which == "best":
+            which = int(np.argmax(scores))
+        elif which == "median":
+            which = int(np.argsort(scores)[len(scores) // 2])
+        env = NaoGazeEnv(reward=reward, episode_steps=sizes.nao_episode_steps)
+        _nao_episode(
+            env, env.as_vector(), make_policy(name, reward), EVAL_SEED + int(which),
+            sizes.nao_episode_steps, recording,
+        )  # fmt: skip
+        env.close()
+        recording["episode"] = int(which)
+    return table, episodes, recording
 
 
 def replace_sizes(sizes: Chapter3Sizes, **changes) -> Chapter3Sizes:
