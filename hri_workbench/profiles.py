@@ -67,6 +67,7 @@ _SECTION_MODULES = {
     "inverse": "hri_workbench.regression.chapter4",
     "deepgum": "hri_workbench.regression.chapter5",
     "gaze": "hri_workbench.gaze.chapter3",
+    "activity": "hri_workbench.activity.chapter2",
 }
 
 
