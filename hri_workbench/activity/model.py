@@ -92,7 +92,12 @@ class CalibratedLinearSVM(ClassifierMixin, BaseEstimator):
     """
 
     def __init__(
-        self, C=1.0, calibration="temperature", calibration_cv=3, oversample=True, random_state=None
+        self,
+        C=0.01,
+        calibration="temperature",
+        calibration_cv=3,
+        oversample=True,
+        random_state=None,
     ):
         self.C = C
         self.calibration = calibration
@@ -283,8 +288,11 @@ class GroupActivityModel(BaseEstimator):
         M; default: largest training label + 1.
     n_poses : int, default 8
         Q (§2.7: eight poses).
-    svm_C : float, default 1.0
-        C of the linear SVMs of :math:`\\phi_1, \\phi_2`.
+    svm_C : float, default 0.01
+        C of the linear SVMs of :math:`\\phi_1, \\phi_2` (on standardised features of a
+        few hundred to a few thousand dimensions: with C = 1 liblinear's dual solver ran to its
+        iteration cap on oversampled data, 0.01 converges in ~150 passes; the posteriors are
+        calibrated afterwards).
     n_folds : int, default 3
         Folds (grouped by sequence) of the cross-fitted posteriors.
     max_word_pairs : int, default 3000
@@ -316,7 +324,7 @@ class GroupActivityModel(BaseEstimator):
         smoothing_window=12,
         n_activities=None,
         n_poses=8,
-        svm_C=1.0,
+        svm_C=0.01,
         n_folds=3,
         max_word_pairs=3000,
         augment_noise=0.05,
