@@ -452,3 +452,26 @@ def test_causal_mode_filter_uses_only_the_past_window():
     np.testing.assert_array_equal([o[0] for o in out], [0, 0, 0, 0, 1, 1, 2])
     other = causal_mode_filter(["a", "b"], [0, 3], [np.array([0]), np.array([1])], window=12)
     np.testing.assert_array_equal(np.concatenate(other), [0, 1])  # sequences kept apart
+
+
+def test_cross_fitting_falls_back_when_a_fold_cannot_see_an_activity():
+    from hri_workbench.activity.model import CalibratedLinearSVM, _cross_fit, _posteriors
+
+    rng = np.random.default_rng(0)
+    X = rng.normal(size=(60, 4))
+    y = np.repeat([0, 1, 2], 20)
+    X[np.arange(60), y] += 8.0  # class k stands out in feature k
+    svm = CalibratedLinearSVM(random_state=0)
+    full = svm.fit(X, y)
+    # one activity per group (video): every fold misses the activity of its held-out group
+    alone = _cross_fit(svm, X, y, y.copy(), 3, 3, fitted=full)
+    np.testing.assert_allclose(alone, _posteriors(full, X, 3))
+    assert (alone.argmax(axis=1) == y).mean() > 0.9
+    # without the fallback the held-out posteriors never name the held-out activity
+    blind = _cross_fit(svm, X, y, y.copy(), 3, 3)
+    assert (blind.argmax(axis=1) == y).mean() == 0.0
+    # mixed groups: every fold sees every activity, so no fold falls back
+    groups = np.tile([0, 1, 2], 20)
+    np.testing.assert_array_equal(
+        _cross_fit(svm, X, y, groups, 3, 3, fitted=full), _cross_fit(svm, X, y, groups, 3, 3)
+    )

@@ -162,13 +162,26 @@ def _posteriors(clf, X, n_classes):
     return out
 
 
-def _cross_fit(estimator, X, y, groups, n_classes, n_folds):
-    """Held-out posteriors: each row predicted by a clone not trained on its group."""
+def _cross_fit(estimator, X, y, groups, n_classes, n_folds, fitted=None, require=None):
+    """Held-out posteriors: each row predicted by a clone not trained on its group.
+
+    A fold whose training part lacks one of the ``require`` labels (default ``y``; for the
+    joint pose-activity classes, the activities) that the data hold would give its held-out
+    rows posteriors that can never name it, and the structured SVM would learn that a high
+    posterior means "not this activity" (seen with 3 training videos, one activity each).
+    Such a fold's rows get the posteriors of ``fitted`` (the classifier trained on all the
+    data; in-sample, so optimistic, but not misleading) when it is given.
+    """
     n_groups = len(np.unique(groups))
     if n_groups < 2:
         raise ValueError("cross-fitting needs at least two sequences (or frames) in the data")
     out = np.zeros((len(X), n_classes))
+    require = np.asarray(y if require is None else require)
+    classes = np.unique(require)
     for train, test in GroupKFold(n_splits=min(n_folds, n_groups)).split(X, y, groups):
+        if fitted is not None and len(np.unique(require[train])) < len(classes):
+            out[test] = _posteriors(fitted, X[test], n_classes)
+            continue
         out[test] = _posteriors(clone(estimator).fit(X[train], y[train]), X[test], n_classes)
     return out
 
@@ -513,8 +526,10 @@ class GroupActivityModel(BaseEstimator):
         self.traj_svm_ = clone(svm).fit(traj, joint)
         phi1 = np.hstack(
             [
-                _cross_fit(svm, hog, joint, person_groups, Q * M, self.n_folds),
-                _cross_fit(svm, traj, joint, person_groups, Q * M, self.n_folds),
+                _cross_fit(svm, hog, joint, person_groups, Q * M, self.n_folds, self.hog_svm_, act),
+                _cross_fit(
+                    svm, traj, joint, person_groups, Q * M, self.n_folds, self.traj_svm_, act
+                ),
             ]
         )
 
@@ -542,9 +557,18 @@ class GroupActivityModel(BaseEstimator):
             self.pair_svm_.fit(feats[usable], words)
             # pairs outside the clustered subset were not seen by pair_svm_: already held out
             phi2_rows = _posteriors(self.pair_svm_, feats, self.n_words)
-            pair_groups = person_groups[np.cumsum([0, *n_per[:-1]])][pairs[usable, 0]]
+            first = np.cumsum([0, *n_per[:-1]])[pairs[usable, 0]]
+            pair_groups = person_groups[first]
+            pair_activity = act[first + pairs[usable, 1]]  # words carry the pair's activities
             phi2_rows[usable] = _cross_fit(
-                self.pair_svm_, feats[usable], words, pair_groups, self.n_words, self.n_folds
+                self.pair_svm_,
+                feats[usable],
+                words,
+                pair_groups,
+                self.n_words,
+                self.n_folds,
+                self.pair_svm_,
+                pair_activity,
             )
 
         # 3. structured SVM on the held-out mappings, minority frames copied with noise
