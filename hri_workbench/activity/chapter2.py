@@ -172,7 +172,8 @@ def _with_hog(seqs, scenes, progress: bool = False) -> dict:
         images.update({(name, t): img for t, img in zip(frames, drawn, strict=True)})
     for s in scenes:
         img = images[(s["sequence"], int(s["frame"]))]
-        s["x_hog"] = hog_features(np.repeat(img[None], len(s["boxes"]), axis=0), s["boxes"])
+        frames = np.broadcast_to(img, (len(s["boxes"]), *img.shape))  # one image, no copies
+        s["x_hog"] = hog_features(frames, s["boxes"])
     return images
 
 

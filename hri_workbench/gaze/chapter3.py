@@ -27,6 +27,7 @@ import numpy as np
 import pandas as pd
 
 from ..profiles import register_sizes
+from .env import REWARDS
 
 __all__ = [
     "EVAL_SEED",
@@ -49,7 +50,6 @@ __all__ = [
 ]
 
 EVAL_SEED = 10_000  # the evaluation episodes (training seeds are the run numbers)
-REWARDS = ("face", "speaker")
 
 # The thesis's *Simulated* columns, mean and std over 5 runs (§3.6.5)
 THESIS_TABLE_3_1 = pd.DataFrame(

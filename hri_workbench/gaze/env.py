@@ -39,6 +39,7 @@ speaker in view is worth one more face; the thesis only says α > 0), episodes o
 
 from __future__ import annotations
 
+import inspect
 from typing import ClassVar
 
 import gymnasium as gym
@@ -478,3 +479,12 @@ class SingleGazeEnv(gym.Env):
         vec.t += 1
         truncated = bool(vec.t[0] >= vec.episode_steps)
         return self._first(obs), reward, False, truncated, self._first(info)
+
+
+#: The simulator's default settings by argument name (e.g. ``"speech_start"``), for the scenes
+#: that carry part 1's models over (:mod:`~hri_workbench.gaze.nao`).
+SIMULATOR_DEFAULTS = {
+    name: par.default
+    for name, par in inspect.signature(SimulatedGazeEnv.__init__).parameters.items()
+    if par.default is not inspect.Parameter.empty
+}

@@ -326,7 +326,7 @@ def _fit_all(
     """
     from copy import copy
 
-    def once(method, key, **extra):
+    def once(method, key, start_seconds=0.0, **extra):
         if reuse is not None and key in reuse:
             fit, state = reuse[key]
             fit = copy(fit)
@@ -335,8 +335,7 @@ def _fit_all(
         out = fit_robust(
             method, net_spec, train, val, test_inputs, sizes, seed=seed, info=info, **kw, **extra
         )
-        if method == "DeepGUM":
-            out[0].seconds += l2.seconds  # its initialisation is the L2 training
+        out[0].seconds += start_seconds
         if reuse is not None:
             reuse[key] = out
         return out
@@ -344,7 +343,8 @@ def _fit_all(
     l2, l2_state = once("L2", "L2")
     bw, _ = once("Biweight", "Biweight")
     gran = kw.get("granularity", "image")
-    gum, _ = once("DeepGUM", f"DeepGUM/{gran}", l2_state=l2_state)
+    # DeepGUM's time includes its initialisation, the L2 training
+    gum, _ = once("DeepGUM", f"DeepGUM/{gran}", l2.seconds, l2_state=l2_state)
     return [l2, bw, gum]
 
 

@@ -38,21 +38,12 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from .. import geometry as geo
-from ..env import SPEAKER_ALPHA, SimulatedGazeEnv
-from .people import Crowd
+from ..env import SIMULATOR_DEFAULTS, SPEAKER_ALPHA, SimulatedGazeEnv
+from .people import STEP_SECONDS, Crowd
 from .robot import HEAD_PITCH_LIMITS, IMAGE_SIZE, NaoRobot
 
-STEP_SECONDS = 0.3  # §3.6.3: "the delay between two successive observations is ~0.3 seconds"
 YAW_LIMIT = np.pi / 2  # the 180° motor field of §3.6.3
 AZIMUTH_NOISE = np.radians(10.0)  # the speech localisation's error
-
-
-def _defaults() -> dict:
-    import inspect
-
-    sig = inspect.signature(SimulatedGazeEnv.__init__).parameters
-    keys = ("face_miss", "landmark_miss", "ssl_miss", "false_speech")
-    return {k: sig[k].default for k in keys}
 
 
 class NaoGazeEnv(gym.Env):
@@ -99,7 +90,10 @@ class NaoGazeEnv(gym.Env):
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         self.render_mode = render_mode
-        rates = _defaults()
+        rates = {
+            k: SIMULATOR_DEFAULTS[k]
+            for k in ("face_miss", "landmark_miss", "ssl_miss", "false_speech")
+        }
         given = {
             "face_miss": face_miss,
             "landmark_miss": landmark_miss,

@@ -49,14 +49,13 @@ People do not avoid each other once moving (Algorithm 3 has no interaction betwe
 
 from __future__ import annotations
 
-import inspect
-
 import numpy as np
 
 from hri_workbench.data.humanoid import BODY_SHAPES, LANDMARK_LINKS, Humanoid
 
 from .. import geometry as geo
-from ..env import P_MOVE_FAR, P_MOVE_IN_VIEW, P_MOVE_NEAR, SimulatedGazeEnv
+from ..env import P_MOVE_FAR, P_MOVE_IN_VIEW, P_MOVE_NEAR, SIMULATOR_DEFAULTS, _signed_uniform
+from .robot import HEAD_YAW_HEIGHT
 
 __all__ = [
     "DISTANCE_RANGE",
@@ -70,22 +69,19 @@ __all__ = [
     "move_probabilities",
 ]
 
-_ENV_DEFAULTS = {
-    k: v.default for k, v in inspect.signature(SimulatedGazeEnv.__init__).parameters.items()
-}
 #: A speaker's silent → speaking and speaking → silent probabilities per step: part 1's defaults
 #: (:class:`~hri_workbench.gaze.env.SimulatedGazeEnv`'s ``speech_start``, ``speech_stop``).
-SPEECH_START = float(_ENV_DEFAULTS["speech_start"])
-SPEECH_STOP = float(_ENV_DEFAULTS["speech_stop"])
+SPEECH_START = float(SIMULATOR_DEFAULTS["speech_start"])
+SPEECH_STOP = float(SIMULATOR_DEFAULTS["speech_stop"])
 #: A.1's distance τ (field units) beyond which a person rarely moves: part 1's default.
-TAU = float(_ENV_DEFAULTS["tau"])
+TAU = float(SIMULATOR_DEFAULTS["tau"])
 #: One step of the NAO scene: the delay between two observations (thesis §3.6.3).
 STEP_SECONDS = 0.3
 #: The people's distances from the robot (m).
 DISTANCE_RANGE = (0.8, 3.5)
 #: Height of NAO's HeadYaw axis above the soles, standing (Aldebaran, NAO documentation: joints):
 #: where a person's head elevation is measured from.
-NAO_HEAD_HEIGHT = 0.4596
+NAO_HEAD_HEIGHT = HEAD_YAW_HEIGHT
 
 #: Arm postures (left flexion, right flexion, left elbow, right elbow, left abduction, right
 #: abduction; radians, see :meth:`Humanoid.set_pose`) and their probabilities.
@@ -102,11 +98,6 @@ _GESTURE_ANGLES = np.array([g for g, _ in GESTURES.values()], dtype=np.float64)
 _GESTURE_P = np.array([w for _, w in GESTURES.values()], dtype=np.float64)
 _GESTURE_P /= _GESTURE_P.sum()
 ARM_SWING = 0.25  # shoulder flexion swing while walking, opposite to the legs (radians)
-
-
-def _signed_uniform(rng, shape, low=0.5, high=1.0):
-    """𝒰([−high, −low] ∪ [low, high]) (Algorithm 3's initial and new velocities)."""
-    return rng.uniform(low, high, size=shape) * rng.choice((-1.0, 1.0), size=shape)
 
 
 def _wrap(angle):
