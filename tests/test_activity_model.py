@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -475,3 +477,50 @@ def test_cross_fitting_falls_back_when_a_fold_cannot_see_an_activity():
     np.testing.assert_array_equal(
         _cross_fit(svm, X, y, groups, 3, 3, fitted=full), _cross_fit(svm, X, y, groups, 3, 3)
     )
+
+
+def _cached_calls(location, name):
+    """Cached results of one function in a joblib.Memory location."""
+    return [p for p in Path(location).rglob("*") if p.is_dir() and p.parent.name == name]
+
+
+def test_memory_shares_the_first_stages_between_variants_and_changes_nothing(model_data, tmp_path):
+    train, test = model_data
+    kw = {"n_words": 4, "ssvm_max_iter": 3, "random_state": 0}
+    plain = GroupActivityModel(variant="full", **kw).fit(train[:24])
+    cached = GroupActivityModel(variant="full", memory=str(tmp_path), **kw).fit(train[:24])
+    np.testing.assert_allclose(cached.w_, plain.w_, rtol=1e-5, atol=1e-8)
+    for a, b in zip(cached.predict(test[:12]), plain.predict(test[:12]), strict=True):
+        np.testing.assert_array_equal(a, b)
+    assert len(_cached_calls(tmp_path, "_fit_single_mapping")) == 1
+    assert len(_cached_calls(tmp_path, "_fit_pair_mapping")) == 1
+    # another variant on the same scenes reuses phi_1 and phi_2 instead of refitting them
+    GroupActivityModel(variant="threshold_4m", memory=str(tmp_path), **kw).fit(train[:24])
+    assert len(_cached_calls(tmp_path, "_fit_single_mapping")) == 1
+    assert len(_cached_calls(tmp_path, "_fit_pair_mapping")) == 1
+    # other scenes are other inputs: a new entry
+    GroupActivityModel(variant="single", memory=str(tmp_path), **kw).fit(train[:18])
+    assert len(_cached_calls(tmp_path, "_fit_single_mapping")) == 2
+    assert set(plain.seconds_) == {"single", "pairwise", "ssvm"}
+
+
+def test_calibrated_svm_posteriors_and_standardisation():
+    from hri_workbench.activity.model import CalibratedLinearSVM
+
+    rng = np.random.default_rng(0)
+    y = np.repeat([0, 1, 2], [60, 15, 6])  # imbalanced
+    X = rng.normal(size=(len(y), 5))
+    X[np.arange(len(y)), y] += 3.0
+    svm = CalibratedLinearSVM(random_state=0).fit(X, y)
+    proba = svm.predict_proba(X)
+    np.testing.assert_allclose(proba.sum(axis=1), 1.0)
+    np.testing.assert_array_equal(svm.predict(X), svm.classes_[proba.argmax(axis=1)])
+    assert svm.scaler_ is None and (svm.predict(X) == y).mean() > 0.9
+    # a feature in other units: standardising puts it back on the others' scale
+    Xs = X * [1e-3, 1, 1, 1, 1]
+    scaled = CalibratedLinearSVM(standardize=True, random_state=0).fit(Xs, y)
+    assert scaled.scaler_ is not None
+    assert (scaled.predict(Xs)[y == 0] == 0).mean() > 0.8
+    # one class: constant posteriors
+    one = CalibratedLinearSVM().fit(X[:10], np.zeros(10, int))
+    np.testing.assert_array_equal(one.predict_proba(X[:3]), np.ones((3, 1)))

@@ -32,6 +32,7 @@ A scene is one frame's persons, a dict with ``x_hog`` (I, Dh), ``x_traj`` (I, Dt
 
 from __future__ import annotations
 
+import time
 import warnings
 
 import numpy as np
@@ -44,6 +45,7 @@ from sklearn.model_selection import GroupKFold
 from sklearn.preprocessing import StandardScaler
 from sklearn.svm import LinearSVC
 from sklearn.utils import check_random_state
+from sklearn.utils.validation import check_memory
 
 from .energy import infer, joint_feature, potentials
 from .pairwise import (
@@ -82,54 +84,88 @@ VARIANTS = {
 class CalibratedLinearSVM(ClassifierMixin, BaseEstimator):
     """Linear SVM with calibrated posteriors, trained on SMOTE-oversampled data (§2.7).
 
-    Standardises the features, oversamples the minority classes (SMOTE with as many neighbours
-    as the smallest class allows, random duplication for a class of one sample) and fits
-    ``CalibratedClassifierCV(LinearSVC, method=calibration)``. The default calibration is
-    temperature scaling (one parameter for all classes, fast with the 40 joint pose-activity
-    classes; the classes are balanced by the oversampling, which removes the class-bias that
-    per-class Platt scaling would correct); ``"sigmoid"`` gives Platt's one-vs-rest scaling. A
-    single class gives constant posteriors.
+    Optionally standardises the features, oversamples the classes smaller than the mean class
+    size up to it (SMOTE's convex combinations, §2.7, with as many neighbours as the smallest
+    class allows; random duplication for a class of one sample) and fits
+    ``CalibratedClassifierCV(LinearSVC(class_weight="balanced"), method=calibration)``: the
+    class weights balance what the oversampling leaves (balancing by oversampling alone
+    multiplied the 3 000 clustered pairs of class data into 18 570 samples). The default
+    calibration is temperature scaling (one parameter for all classes, fast with the 40 joint
+    pose-activity classes); ``"sigmoid"`` gives Platt's one-vs-rest scaling. A single class
+    gives constant posteriors.
+
+    Parameters
+    ----------
+    C : float, default 1.0
+        The SVM's C (scikit-learn's default; the thesis gives none).
+    calibration : {"temperature", "sigmoid", "isotonic"}
+    calibration_cv : int, default 3
+    standardize : bool, default False
+        Standardise the features first. Off for HOG (L2-Hys blocks) and improved Fisher vectors
+        (power- and L2-normalised), which linear SVMs take as they are: standardising them
+        gives every near-constant Fisher-vector coordinate unit variance, and on class data
+        (689 persons, 2 176 dimensions) liblinear then needed 116-460 s per fit instead of 1-2 s
+        and lost accuracy (58 -> 55 % on the held-out activities). On for features in mixed
+        units (the static pairwise variant's metres and cosines).
+    oversample : bool, default True
+        SMOTE the classes smaller than the mean class size up to it.
+    random_state : int or None
     """
 
     def __init__(
         self,
-        C=0.01,
+        C=1.0,
         calibration="temperature",
         calibration_cv=3,
+        standardize=False,
         oversample=True,
         random_state=None,
     ):
         self.C = C
         self.calibration = calibration
         self.calibration_cv = calibration_cv
+        self.standardize = standardize
         self.oversample = oversample
         self.random_state = random_state
+
+    def _scale(self, X):
+        return self.scaler_.transform(X) if self.scaler_ is not None else X
 
     def fit(self, X, y):
         X = np.asarray(X, dtype=float)
         y = np.asarray(y)
         self.classes_ = np.unique(y)
-        self.scaler_ = StandardScaler().fit(X)
+        self.scaler_ = StandardScaler().fit(X) if self.standardize else None
         if len(self.classes_) < 2:
             self.model_ = None
             return self
-        Xs = self.scaler_.transform(X)
+        Xs = self._scale(X)
         if self.oversample:
-            smallest = np.bincount(np.searchsorted(self.classes_, y)).min()
+            counts = np.bincount(np.searchsorted(self.classes_, y))
+            target = int(np.ceil(counts.mean()))
+            strategy = {c: max(int(n), target) for c, n in zip(self.classes_, counts, strict=True)}
+            smallest = counts.min()
             sampler = (
-                SMOTE(k_neighbors=min(5, smallest - 1), random_state=self.random_state)
+                SMOTE(
+                    sampling_strategy=strategy,
+                    k_neighbors=min(5, smallest - 1),
+                    random_state=self.random_state,
+                )
                 if smallest >= 2
-                else RandomOverSampler(random_state=self.random_state)
+                else RandomOverSampler(sampling_strategy=strategy, random_state=self.random_state)
             )
             Xs, y = sampler.fit_resample(Xs, y)
         smallest = np.bincount(np.searchsorted(self.classes_, y)).min()
-        # dual coordinate descent: fast with fewer samples than features; capped at liblinear's
-        # default 1000 passes (5000 made one fit of 100 samples take seconds), the posteriors
-        # are calibrated afterwards
-        svm = LinearSVC(C=self.C, dual=True, max_iter=1000, random_state=self.random_state)
+        # dual coordinate descent, capped at liblinear's default 1000 passes (on the oversampled
+        # pairs of class data, 18 570 x 2 176: 22 s against the primal solver's 101 s)
+        svm = LinearSVC(
+            C=self.C,
+            class_weight="balanced",
+            dual=True,
+            max_iter=1000,
+            random_state=self.random_state,
+        )
         cv = max(2, min(self.calibration_cv, smallest))
-        # liblinear's "failed to converge" on high-dimensional Fisher vectors is routine here
-        # (the dual is stopped at max_iter; the posteriors are calibrated afterwards): silenced
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", ConvergenceWarning)
             try:
@@ -148,7 +184,7 @@ class CalibratedLinearSVM(ClassifierMixin, BaseEstimator):
         X = np.asarray(X, dtype=float)
         if self.model_ is None:
             return np.ones((len(X), 1))
-        return self.model_.predict_proba(self.scaler_.transform(X))
+        return self.model_.predict_proba(self._scale(X))
 
     def predict(self, X):
         return self.classes_[np.argmax(self.predict_proba(X), axis=1)]
@@ -184,6 +220,37 @@ def _cross_fit(estimator, X, y, groups, n_classes, n_folds, fitted=None, require
             continue
         out[test] = _posteriors(clone(estimator).fit(X[train], y[train]), X[test], n_classes)
     return out
+
+
+def _fit_single_mapping(svm, hog, traj, joint, act, groups, n_joint, n_folds):
+    """φ1's SVMs on all the data and the cross-fitted posteriors (I, 2 · n_joint) of the
+    training persons (module-level so that ``GroupActivityModel(memory=...)`` can cache it)."""
+    hog_svm = clone(svm).fit(hog, joint)
+    traj_svm = clone(svm).fit(traj, joint)
+    phi1 = np.hstack(
+        [
+            _cross_fit(svm, hog, joint, groups, n_joint, n_folds, hog_svm, act),
+            _cross_fit(svm, traj, joint, groups, n_joint, n_folds, traj_svm, act),
+        ]
+    )
+    return hog_svm, traj_svm, phi1
+
+
+def _fit_words(n_words, lambda1, lambda2, seed, descriptors):
+    """Pose-activity words of the training pairs' descriptors (cached like the SVMs)."""
+    return PoseActivityWords(n_words, lambda1, lambda2, seed).fit(descriptors)
+
+
+def _fit_pair_mapping(svm, feats, words, groups, activity, n_words, n_folds):
+    """φ2's SVM on the clustered pairs and their cross-fitted word posteriors."""
+    pair_svm = clone(svm).fit(feats, words)
+    held_out = _cross_fit(svm, feats, words, groups, n_words, n_folds, pair_svm, activity)
+    return pair_svm, held_out
+
+
+def _fit_pose_mapping(svm, hog, pose, groups, n_poses, n_folds):
+    """The static pairwise variant's pose SVM and its cross-fitted pose posteriors."""
+    return clone(svm).fit(hog, pose), _cross_fit(svm, hog, pose, groups, n_poses, n_folds)
 
 
 def static_pair_features(descriptors) -> np.ndarray:
@@ -301,11 +368,8 @@ class GroupActivityModel(BaseEstimator):
         M; default: largest training label + 1.
     n_poses : int, default 8
         Q (§2.7: eight poses).
-    svm_C : float, default 0.01
-        C of the linear SVMs of :math:`\\phi_1, \\phi_2` (on standardised features of a
-        few hundred to a few thousand dimensions: with C = 1 liblinear's dual solver ran to its
-        iteration cap on oversampled data, 0.01 converges in ~150 passes; the posteriors are
-        calibrated afterwards).
+    svm_C : float, default 1.0
+        C of the linear SVMs of :math:`\\phi_1, \\phi_2` (:class:`CalibratedLinearSVM`).
     n_folds : int, default 3
         Folds (grouped by sequence) of the cross-fitted posteriors.
     max_word_pairs : int, default 3000
@@ -317,13 +381,24 @@ class GroupActivityModel(BaseEstimator):
         Most noisy copies of one structured example.
     single_activity : bool, default False
         Restrict inference to one activity per frame (the prior of §2.7.1 for dataset B).
-    ssvm_max_iter, ssvm_tol : int, float
-        Passes and relative duality-gap tolerance of the structured SVM.
+    ssvm_max_iter, ssvm_tol, ssvm_gap_every : int, float, int
+        Passes, relative duality-gap tolerance of the structured SVM and how often (in passes)
+        the gap is computed (each check costs one more pass of loss-augmented inference).
+    memory : None, str or joblib.Memory
+        Cache of the first- and second-stage fits (the SVMs of φ1 and φ2, the words), as in
+        scikit-learn's ``Pipeline(memory=...)``: the variants of Table 2.1 trained on the same
+        scenes share their φ1 (and all but *static pairwise* their φ2), which are then fitted
+        once. None: no caching.
     random_state : int or None
 
     Attributes
     ----------
     n_activities_, hog_svm_, traj_svm_, words_, pair_svm_, pose_svm_, ssvm_, w_
+    word_descriptors_ : ndarray (N, 5) or None
+        The interaction descriptors that were clustered into ``words_`` (Fig. 2.3).
+    seconds_ : dict
+        Wall-clock seconds of ``fit``'s stages: ``"single"`` (φ1), ``"pairwise"`` (words and
+        φ2; zero without), ``"ssvm"`` (eq. 2.8). Stages taken from ``memory`` take ~0 s.
     """
 
     def __init__(
@@ -337,7 +412,7 @@ class GroupActivityModel(BaseEstimator):
         smoothing_window=12,
         n_activities=None,
         n_poses=8,
-        svm_C=0.01,
+        svm_C=1.0,
         n_folds=3,
         max_word_pairs=3000,
         augment_noise=0.05,
@@ -345,6 +420,8 @@ class GroupActivityModel(BaseEstimator):
         single_activity=False,
         ssvm_max_iter=50,
         ssvm_tol=1e-3,
+        ssvm_gap_every=5,
+        memory=None,
         random_state=0,
     ):
         self.variant = variant
@@ -364,6 +441,8 @@ class GroupActivityModel(BaseEstimator):
         self.single_activity = single_activity
         self.ssvm_max_iter = ssvm_max_iter
         self.ssvm_tol = ssvm_tol
+        self.ssvm_gap_every = ssvm_gap_every
+        self.memory = memory
         self.random_state = random_state
 
     # ------------------------------------------------------------------ helpers
@@ -518,24 +597,23 @@ class GroupActivityModel(BaseEstimator):
             person_groups = np.repeat(np.arange(len(scenes)), n_per)
 
         # 1. single-person mapping phi_1 (joint pose-activity classes), held-out for training
+        clock = time.perf_counter()
+        self.seconds_ = {"single": 0.0, "pairwise": 0.0, "ssvm": 0.0}
+        memory = check_memory(self.memory)
         joint = pose * M + act
         svm = CalibratedLinearSVM(C=self.svm_C, random_state=seed)
         hog = np.concatenate([np.asarray(s["x_hog"], float) for s in scenes])
         traj = np.concatenate([np.asarray(s["x_traj"], float) for s in scenes])
-        self.hog_svm_ = clone(svm).fit(hog, joint)
-        self.traj_svm_ = clone(svm).fit(traj, joint)
-        phi1 = np.hstack(
-            [
-                _cross_fit(svm, hog, joint, person_groups, Q * M, self.n_folds, self.hog_svm_, act),
-                _cross_fit(
-                    svm, traj, joint, person_groups, Q * M, self.n_folds, self.traj_svm_, act
-                ),
-            ]
+        self.hog_svm_, self.traj_svm_, phi1 = memory.cache(_fit_single_mapping)(
+            svm, hog, traj, joint, act, person_groups, Q * M, self.n_folds
         )
 
+        self.seconds_["single"] = time.perf_counter() - clock
+
         # 2. two-person mapping phi_2: words from the labelled descriptors, SVM on y_ij (eq. 2.4)
+        clock = time.perf_counter()
         pairs = offsets = positions = phi2_rows = None
-        self.words_ = self.pair_svm_ = self.pose_svm_ = None
+        self.words_ = self.pair_svm_ = self.pose_svm_ = self.word_descriptors_ = None
         if self._pairwise:
             pairs, offsets, positions = self._pairs(scenes)
             if not len(pairs):
@@ -544,43 +622,56 @@ class GroupActivityModel(BaseEstimator):
             usable = np.flatnonzero(np.all(np.isfinite(desc), axis=1))
             if len(usable) > self.max_word_pairs:
                 usable = np.sort(rng.choice(usable, self.max_word_pairs, replace=False))
-            self.words_ = PoseActivityWords(self.n_words, self.lambda1, self.lambda2, seed)
-            words = self.words_.fit(desc[usable]).labels_
+            self.words_ = memory.cache(_fit_words)(
+                self.n_words, self.lambda1, self.lambda2, seed, desc[usable]
+            )
+            words = self.words_.labels_
+            self.word_descriptors_ = desc[usable]
             est_poses = None
+            pair_svm = CalibratedLinearSVM(C=self.svm_C, random_state=seed)
             if self.variant == "static_pairwise":
-                pose_svm = CalibratedLinearSVM(C=self.svm_C, random_state=seed)
-                self.pose_svm_ = clone(pose_svm).fit(hog, pose)
-                held_out = _cross_fit(pose_svm, hog, pose, person_groups, Q, self.n_folds)
+                self.pose_svm_, held_out = memory.cache(_fit_pose_mapping)(
+                    svm, hog, pose, person_groups, Q, self.n_folds
+                )
                 est_poses = np.split(held_out.argmax(axis=1), np.cumsum(n_per)[:-1])
+                # metres and cosines: standardised (CalibratedLinearSVM's docstring)
+                pair_svm.set_params(standardize=True)
             feats = self._pair_features(scenes, pairs, offsets, positions, est_poses)
-            self.pair_svm_ = CalibratedLinearSVM(C=self.svm_C, random_state=seed)
-            self.pair_svm_.fit(feats[usable], words)
-            # pairs outside the clustered subset were not seen by pair_svm_: already held out
-            phi2_rows = _posteriors(self.pair_svm_, feats, self.n_words)
             first = np.cumsum([0, *n_per[:-1]])[pairs[usable, 0]]
             pair_groups = person_groups[first]
             pair_activity = act[first + pairs[usable, 1]]  # words carry the pair's activities
-            phi2_rows[usable] = _cross_fit(
-                self.pair_svm_,
+            self.pair_svm_, held_out = memory.cache(_fit_pair_mapping)(
+                pair_svm,
                 feats[usable],
                 words,
                 pair_groups,
+                pair_activity,
                 self.n_words,
                 self.n_folds,
-                self.pair_svm_,
-                pair_activity,
             )
+            # pairs outside the clustered subset were not seen by pair_svm_: already held out
+            phi2_rows = _posteriors(self.pair_svm_, feats, self.n_words)
+            phi2_rows[usable] = held_out
+
+        self.seconds_["pairwise"] = time.perf_counter() - clock
 
         # 3. structured SVM on the held-out mappings, minority frames copied with noise
+        clock = time.perf_counter()
         frames = self._frames(scenes, phi1, phi2_rows, pairs, offsets, positions)
         frames, targets = self._augment(frames, labels, rng)
         problem = _FrameProblem(
             M, M, self.variant != "no_regularisation", self.single_activity, seed
         )
         self.ssvm_ = StructuredSVM(
-            problem, C=self.C, max_iter=self.ssvm_max_iter, tol=self.ssvm_tol, random_state=seed
+            problem,
+            C=self.C,
+            max_iter=self.ssvm_max_iter,
+            tol=self.ssvm_tol,
+            gap_every=self.ssvm_gap_every,
+            random_state=seed,
         ).fit(frames, targets)
         self.w_ = self.ssvm_.w_
+        self.seconds_["ssvm"] = time.perf_counter() - clock
         return self
 
     def predict(self, scenes):
