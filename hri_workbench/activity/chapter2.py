@@ -21,7 +21,9 @@ On A′ and B the inference uses the prior that everyone in a frame does the sam
 
 from __future__ import annotations
 
+import tempfile
 import time
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -32,10 +34,15 @@ from ..profiles import register_sizes
 __all__ = [
     "THESIS_TABLE_2_1",
     "VARIANTS_BY_DATASET",
+    "Chapter2Run",
     "Chapter2Sizes",
     "load_dataset",
+    "per_class_accuracy",
     "prepare",
     "run_dataset",
+    "run_table_2_1",
+    "split_videos",
+    "table_2_1",
 ]
 
 THESIS_TABLE_2_1 = pd.DataFrame(
@@ -177,6 +184,39 @@ def _with_hog(seqs, scenes, progress: bool = False) -> dict:
     return images
 
 
+def split_videos(seqs, n_test: int, seed: int = 0) -> list[str]:
+    """Names of ``n_test`` test videos, drawn so that both sides see every activity they can.
+
+    The thesis splits by video ([22]'s split). With few videos of one or two activities each (B),
+    a plain random draw can leave an activity out of the test set (its per-class accuracy is
+    then undefined) or out of the training set (never learnt). Videos are visited in a random
+    order; a video goes to the test set when it brings an activity the test set lacks and the
+    remaining videos still hold all of its activities; the test set is then filled up at random
+    with videos whose removal leaves the training set every activity.
+    """
+    rng = np.random.default_rng(seed)
+    acts = [set(np.unique(s.activity[s.activity >= 0]).tolist()) for s in seqs]
+    if not 1 <= n_test < len(seqs):
+        raise ValueError(f"n_test must be in 1..{len(seqs) - 1}; got {n_test}")
+    order = list(rng.permutation(len(seqs)))
+    test: list[int] = []
+
+    def train_keeps_all(extra: int) -> bool:
+        rest = [acts[k] for k in range(len(seqs)) if k not in test and k != extra]
+        return set().union(*acts) == set().union(*rest) if rest else False
+
+    covered: set = set()
+    for k in order:
+        if len(test) < n_test and acts[k] - covered and train_keeps_all(k):
+            test.append(k)
+            covered |= acts[k]
+    for keep_train in (True, False):  # fill up; give up the training coverage only if forced
+        for k in order:
+            if len(test) < n_test and k not in test and (train_keeps_all(k) or not keep_train):
+                test.append(k)
+    return [seqs[k].name for k in sorted(test)]
+
+
 def prepare(dataset: str, sizes: Chapter2Sizes, seed: int = 0, progress: bool = False) -> dict:
     """Videos, the train/test split by video and the encoded scenes of one data set.
 
@@ -192,10 +232,8 @@ def prepare(dataset: str, sizes: Chapter2Sizes, seed: int = 0, progress: bool = 
     t0 = time.perf_counter()
     seqs = load_dataset(dataset, sizes, seed, progress)
     t1 = time.perf_counter()
-    rng = np.random.default_rng(seed)
-    order = rng.permutation(len(seqs))
     n_test = max(1, round(sizes.test_fraction * len(seqs)))
-    test_names = {seqs[i].name for i in order[:n_test]}
+    test_names = set(split_videos(seqs, n_test, seed))
     scenes = extract(seqs, hog=False)
     t2 = time.perf_counter()
     images = _with_hog(seqs, scenes, progress)
@@ -222,17 +260,18 @@ def prepare(dataset: str, sizes: Chapter2Sizes, seed: int = 0, progress: bool = 
 
 def run_dataset(
     data: dict, sizes: Chapter2Sizes, seed: int = 0, variants=None, progress: bool = True
-) -> tuple[pd.DataFrame, dict]:
+) -> tuple[pd.DataFrame, dict, dict]:
     """Table 2.1's column for one prepared data set (:func:`prepare`).
 
     Returns
     -------
-    (pandas.DataFrame, dict)
-        One row per variant: ``dataset``, ``variant``, ``run``, ``accuracy`` (per-class average,
-        %), ``seconds`` (training); and the test predictions by variant (lists of label arrays,
-        aligned with ``data["test"]``).
+    (pandas.DataFrame, dict, dict)
+        One row per variant: ``dataset``, ``variant``, ``run``, ``accuracy`` (per-class average
+        over the activities of the test set, %), ``seconds`` (training and prediction; the first
+        variant's includes the first- and second-stage fits that later variants take from the
+        cache), ``ssvm_seconds`` (eq. 2.8's training); the test predictions by variant (lists of
+        label arrays, aligned with ``data["test"]``); the fitted models by variant.
     """
-    from sklearn.metrics import balanced_accuracy_score
     from tqdm.auto import tqdm
 
     from .model import GroupActivityModel, causal_mode_filter
@@ -241,36 +280,132 @@ def run_dataset(
     variants = tuple(variants or VARIANTS_BY_DATASET[dataset])
     truth = np.concatenate([s["activity"] for s in data["test"]])
     n_act = 1 + max(int(np.max(s["activity"])) for s in data["train"] + data["test"])
-    rows, predictions = [], {}
-    for variant in tqdm(variants, desc=f"Table 2.1, {dataset}", disable=not progress):
-        start = time.perf_counter()
-        if variant == "temporal_smoothing":
-            base = predictions.get("full")
-            if base is None:
-                raise ValueError("temporal_smoothing needs the full model first")
-            pred = causal_mode_filter(
-                [s["sequence"] for s in data["test"]], [s["frame"] for s in data["test"]], base
+    rows, predictions, models = [], {}, {}
+    # the variants share their first- and second-stage fits (GroupActivityModel's memory)
+    cache = tempfile.TemporaryDirectory(prefix="hri-activity-")
+    try:
+        for variant in tqdm(variants, desc=f"Table 2.1, {dataset}", disable=not progress):
+            start = time.perf_counter()
+            ssvm_seconds = 0.0
+            if variant == "temporal_smoothing":
+                base = predictions.get("full")
+                if base is None:
+                    raise ValueError("temporal_smoothing needs the full model first")
+                test = data["test"]
+                pred = causal_mode_filter(
+                    [s["sequence"] for s in test], [s["frame"] for s in test], base
+                )
+            else:
+                model = GroupActivityModel(
+                    variant=variant,
+                    n_words=WORDS[dataset],
+                    n_activities=n_act,
+                    single_activity=dataset != "A",
+                    ssvm_max_iter=sizes.ssvm_max_iter,
+                    memory=cache.name,
+                    random_state=seed,
+                ).fit(data["train"])
+                pred = model.predict(data["test"])
+                models[variant] = model
+                ssvm_seconds = model.seconds_["ssvm"]
+            predictions[variant] = pred
+            rows.append(
+                {
+                    "dataset": dataset,
+                    "variant": variant,
+                    "run": seed,
+                    "accuracy": per_class_accuracy(truth, np.concatenate(pred)),
+                    "seconds": time.perf_counter() - start,
+                    "ssvm_seconds": ssvm_seconds,
+                }
             )
-        else:
-            model = GroupActivityModel(
-                variant=variant,
-                n_words=WORDS[dataset],
-                n_activities=n_act,
-                single_activity=dataset != "A",
-                ssvm_max_iter=sizes.ssvm_max_iter,
-                random_state=seed,
-            ).fit(data["train"])
-            pred = model.predict(data["test"])
-        seconds = time.perf_counter() - start
-        predictions[variant] = pred
-        acc = 100 * balanced_accuracy_score(truth, np.concatenate(pred))
-        rows.append(
-            {
-                "dataset": dataset,
-                "variant": variant,
-                "run": seed,
-                "accuracy": acc,
-                "seconds": seconds,
-            }
-        )
-    return pd.DataFrame(rows), predictions
+    finally:
+        cache.cleanup()
+    return pd.DataFrame(rows), predictions, models
+
+
+def per_class_accuracy(truth, predicted) -> float:
+    """Average per-class accuracy (§2.7.2), in %: the recall of each activity of ``truth``,
+    averaged (scikit-learn's balanced accuracy; predicted labels absent from ``truth`` count
+    as errors only)."""
+    from sklearn.metrics import balanced_accuracy_score
+
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message="y_pred contains classes not in y_true")
+        warnings.filterwarnings("ignore", message="A single label was found")
+        return 100 * float(balanced_accuracy_score(truth, predicted))
+
+
+@dataclass
+class Chapter2Run:
+    """What :func:`run_table_2_1` measured.
+
+    Attributes
+    ----------
+    rows : pandas.DataFrame
+        One row per (dataset, variant, run) (:func:`run_dataset`'s columns).
+    data, predictions, models : dict
+        By dataset, from the first run: :func:`prepare`'s output, the test predictions by variant
+        and the fitted models by variant (for the figures).
+    seconds : pandas.DataFrame
+        Per (dataset, run): ``simulate``, ``trajectories``, ``render+hog``, ``encode``
+        (:func:`prepare`), ``ssvm`` (eq. 2.8's training, summed over the variants) and
+        ``models`` (all the variants' training and prediction, SSVM included).
+    """
+
+    rows: pd.DataFrame
+    data: dict
+    predictions: dict
+    models: dict
+    seconds: pd.DataFrame
+
+
+def run_table_2_1(
+    sizes: Chapter2Sizes, datasets=("A", "A'", "B"), progress: bool = True
+) -> Chapter2Run:
+    """Table 2.1: every variant on every data set, ``sizes.runs`` times (seeds 0, 1, ...).
+
+    Each run draws new videos (seed), a new split and new fits. The first run's data,
+    predictions and models are kept for the notebook's figures.
+    """
+    rows, timings = [], []
+    data, predictions, models = {}, {}, {}
+    for run in range(sizes.runs):
+        for dataset in datasets:
+            prepared = prepare(dataset, sizes, seed=run, progress=progress)
+            table, pred, fitted = run_dataset(prepared, sizes, seed=run, progress=progress)
+            rows.append(table)
+            timings.append(
+                {
+                    "dataset": dataset,
+                    "run": run,
+                    **prepared["seconds"],
+                    "ssvm": float(table["ssvm_seconds"].sum()),
+                    "models": float(table["seconds"].sum()),
+                }
+            )
+            if run == 0:
+                data[dataset], predictions[dataset], models[dataset] = prepared, pred, fitted
+    return Chapter2Run(
+        rows=pd.concat(rows, ignore_index=True),
+        data=data,
+        predictions=predictions,
+        models=models,
+        seconds=pd.DataFrame(timings),
+    )
+
+
+def table_2_1(rows: pd.DataFrame) -> pd.DataFrame:
+    """Table 2.1 laid out as the thesis's, ours beside it: one row per variant, per data set
+    the mean and std over runs of the per-class accuracy (%) and the thesis's number."""
+    stats = rows.groupby(["variant", "dataset"])["accuracy"].agg(["mean", "std", "count"])
+    out = pd.DataFrame(index=THESIS_TABLE_2_1.index)
+    for dataset in THESIS_TABLE_2_1.columns:
+        if dataset not in set(rows["dataset"]):
+            continue
+        part = stats.xs(dataset, level="dataset")
+        out[f"{dataset} mean"] = part["mean"].reindex(out.index)
+        out[f"{dataset} std"] = part["std"].reindex(out.index)
+        out[f"{dataset} runs"] = part["count"].reindex(out.index)
+        out[f"{dataset} thesis"] = THESIS_TABLE_2_1[dataset]
+    return out
