@@ -127,7 +127,7 @@ register_sizes(
             test_fraction=0.3,
             fisher_components=16,
             ssvm_max_iter=20,
-            runs=1,
+            runs=2,
         ),
         "full": Chapter2Sizes(
             sequences=44,

@@ -121,7 +121,7 @@ def plot_words(descriptors, words, activity: int, ax=None, names=None, max_point
     sel = np.flatnonzero((desc[:, 3] == activity) & (desc[:, 4] == activity))
     if len(sel) > max_points:
         sel = np.sort(np.random.default_rng(seed).choice(sel, max_points, replace=False))
-    cmap = plt.get_cmap("tab20")
+    cmap = plt.get_cmap("tab10")
     present = np.unique(words[sel])
     for k, w in enumerate(present):
         pts = desc[sel[words[sel] == w]]
@@ -130,7 +130,7 @@ def plot_words(descriptors, words, activity: int, ax=None, names=None, max_point
             np.degrees(pts[:, 2]),
             pts[:, 0],
             s=8,
-            color=cmap(k % 20),
+            color=cmap(k % 10),
             label=f"word {w}",
         )
     ax.set_xlabel("θ_i (°)")
