@@ -1,0 +1,108 @@
+"""Speed of chapter 2's pipeline (notebook 02) as rates and ratios.
+
+    .venv/bin/python benchmarks/bench_activity.py [--sequences N]
+
+1. Rendering (pybullet TinyRenderer) of annotated frames at the ``class`` size, frames/s.
+2. HOG of person boxes (scikit-image), boxes/s.
+3. The linear SVM of φ1 (:class:`~hri_workbench.activity.model.CalibratedLinearSVM`) on the
+   trajectory Fisher vectors of dataset A: seconds per fit with the features as they are against
+   standardised (the ratio is why ``standardize`` is off for HOG and Fisher vectors).
+4. Loss-augmented inference, the structured SVM's oracle (eq. 2.8), on A's frames with the full
+   model's weights: calls/s by exact enumeration (M^I <= 50 000) and by ICM (larger frames).
+
+BLAS and OpenMP are held to one thread, so the figures are per core; they move with the machine's
+load (printed). Not part of the test suite.
+"""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("MKL_NUM_THREADS", "1")
+
+import argparse
+import dataclasses
+import time
+
+import numpy as np
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--sequences", type=int, default=6, help="videos of dataset A")
+    args = parser.parse_args()
+
+    import hri_workbench as hw
+    from hri_workbench.activity import chapter2 as c2
+    from hri_workbench.activity.energy import MAX_ENUMERATION
+    from hri_workbench.activity.features import hog_features
+    from hri_workbench.activity.model import CalibratedLinearSVM, GroupActivityModel
+    from hri_workbench.activity.video import render
+
+    sizes = dataclasses.replace(hw.profile("class").activity, sequences=args.sequences)
+    print(f"load average {os.getloadavg()[0]:.2f}; dataset A, {sizes.sequences} videos")
+    seqs = c2.load_dataset("A", sizes, seed=0)
+
+    frames = list(range(0, seqs[0].n_frames, 10))
+    start = time.perf_counter()
+    video = render(seqs[0], frames=frames)
+    seconds = time.perf_counter() - start
+    print(f"render: {len(frames) / seconds:.1f} frames/s at {sizes.image_size}")
+
+    seq = seqs[0]
+    keep = [np.all(np.isfinite(seq.boxes[t]), axis=1) for t in frames]  # persons in view
+    boxes = np.concatenate([seq.boxes[t][k] for t, k in zip(frames, keep, strict=True)])
+    images = np.concatenate(
+        [
+            np.broadcast_to(img, (int(k.sum()), *img.shape))
+            for k, img in zip(keep, video.frames, strict=True)
+        ]
+    )
+    start = time.perf_counter()
+    hog_features(images, boxes)
+    print(f"HOG: {len(boxes) / (time.perf_counter() - start):.0f} boxes/s")
+
+    data = c2.prepare("A", sizes, seed=0)
+    train = data["train"]
+    traj = np.concatenate([s["x_traj"] for s in train])
+    joint = np.concatenate([s["pose"] * 5 + s["activity"] for s in train])
+    fits = {}
+    for standardize in (False, True):
+        start = time.perf_counter()
+        CalibratedLinearSVM(standardize=standardize, random_state=0).fit(traj, joint)
+        fits[standardize] = time.perf_counter() - start
+    print(
+        f"phi1 SVM on {traj.shape[0]} x {traj.shape[1]} Fisher vectors: {fits[False]:.1f} s as "
+        f"they are, {fits[True]:.1f} s standardised ({fits[True] / fits[False]:.0f}x slower)"
+    )
+
+    model = GroupActivityModel("full", n_words=30, n_activities=5, ssvm_max_iter=2).fit(train)
+    frames_in = model._frames(train, model._phi1(train), *_pair_rows(model, train))
+    problem = model.ssvm_.problem
+    sizes_of = np.array([len(x["phi1"]) for x in frames_in])
+    exact = [x for x, n in zip(frames_in, sizes_of, strict=True) if 5.0**n <= MAX_ENUMERATION]
+    icm = [x for x, n in zip(frames_in, sizes_of, strict=True) if 5.0**n > MAX_ENUMERATION]
+    labels = {id(x): np.zeros(len(x["phi1"]), int) for x in frames_in}
+    for name, group in (("exact", exact), ("ICM", icm)):
+        if not group:
+            continue
+        start = time.perf_counter()
+        for x in group:
+            problem.loss_augmented(x, labels[id(x)], model.w_)
+        rate = len(group) / (time.perf_counter() - start)
+        persons = np.mean([len(x["phi1"]) for x in group])
+        print(f"loss-augmented inference, {name}: {rate:.0f} frames/s ({persons:.1f} persons)")
+
+
+def _pair_rows(model, scenes):
+    from hri_workbench.activity.model import _posteriors
+
+    pairs, offsets, positions = model._pairs(scenes)
+    feats = model._pair_features(scenes, pairs, offsets, positions, None)
+    return _posteriors(model.pair_svm_, feats, model.n_words), pairs, offsets, positions
+
+
+if __name__ == "__main__":
+    main()
