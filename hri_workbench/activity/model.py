@@ -154,7 +154,11 @@ class CalibratedLinearSVM(ClassifierMixin, BaseEstimator):
                 if smallest >= 2
                 else RandomOverSampler(sampling_strategy=strategy, random_state=self.random_state)
             )
-            Xs, y = sampler.fit_resample(Xs, y)
+            with warnings.catch_warnings():
+                # many joint pose-activity classes with few samples each look like regression
+                # targets to imbalanced-learn's check; they are classes
+                warnings.filterwarnings("ignore", message="The number of unique classes")
+                Xs, y = sampler.fit_resample(Xs, y)
         smallest = np.bincount(np.searchsorted(self.classes_, y)).min()
         # dual coordinate descent, capped at liblinear's default 1000 passes (on the oversampled
         # pairs of class data, 18 570 x 2 176: 22 s against the primal solver's 101 s)
