@@ -8,8 +8,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from .labels import ACTIVITIES
-
 __all__ = [
     "ACTIVITY_COLOURS",
     "draw_frame",
@@ -206,8 +204,3 @@ def plot_confusion(truth, predicted, names, ax=None, title=None):
     if title:
         ax.set_title(title, fontsize=9)
     return ax
-
-
-def activity_names(dataset: str) -> tuple[str, ...]:
-    """Names of the activity labels 0 .. M−1 of ``dataset`` ("A", "A'" or "B")."""
-    return tuple(ACTIVITIES["B" if dataset == "B" else "A"])
