@@ -524,3 +524,20 @@ def test_calibrated_svm_posteriors_and_standardisation():
     # one class: constant posteriors
     one = CalibratedLinearSVM().fit(X[:10], np.zeros(10, int))
     np.testing.assert_array_equal(one.predict_proba(X[:3]), np.ones((3, 1)))
+
+
+def test_calibrated_svm_labels_with_a_gap_calibrate_like_their_indices():
+    # a pose absent from the training data leaves a gap in the integer labels; scikit-learn's
+    # temperature scaling then read past its logits and gave posteriors that changed per fit
+    from hri_workbench.activity.model import CalibratedLinearSVM
+
+    rng = np.random.default_rng(1)
+    codes = np.repeat([0, 1, 2, 3], [12, 4, 9, 5])
+    X = rng.normal(size=(len(codes), 6))
+    X[np.arange(len(codes)), codes] += 1.5
+    gappy = np.array([0, 2, 5, 7])[codes]
+    dense = CalibratedLinearSVM(random_state=3).fit(X, codes).predict_proba(X)
+    for _ in range(3):
+        svm = CalibratedLinearSVM(random_state=3).fit(X, gappy)
+        np.testing.assert_array_equal(svm.classes_, [0, 2, 5, 7])
+        np.testing.assert_array_equal(svm.predict_proba(X), dense)

@@ -133,17 +133,19 @@ class CalibratedLinearSVM(ClassifierMixin, BaseEstimator):
 
     def fit(self, X, y):
         X = np.asarray(X, dtype=float)
-        y = np.asarray(y)
-        self.classes_ = np.unique(y)
+        self.classes_, y = np.unique(np.asarray(y), return_inverse=True)
+        # fitted on the class indices 0..n-1: scikit-learn 1.9's temperature scaling encodes
+        # only string labels and reads past its logits for integer labels with a gap (a pose
+        # absent from the training data), which made the posteriors differ from run to run
         self.scaler_ = StandardScaler().fit(X) if self.standardize else None
         if len(self.classes_) < 2:
             self.model_ = None
             return self
         Xs = self._scale(X)
         if self.oversample:
-            counts = np.bincount(np.searchsorted(self.classes_, y))
+            counts = np.bincount(y)
             target = int(np.ceil(counts.mean()))
-            strategy = {c: max(int(n), target) for c, n in zip(self.classes_, counts, strict=True)}
+            strategy = {c: max(int(n), target) for c, n in enumerate(counts)}
             smallest = counts.min()
             sampler = (
                 SMOTE(
@@ -159,7 +161,7 @@ class CalibratedLinearSVM(ClassifierMixin, BaseEstimator):
                 # targets to imbalanced-learn's check; they are classes
                 warnings.filterwarnings("ignore", message="The number of unique classes")
                 Xs, y = sampler.fit_resample(Xs, y)
-        smallest = np.bincount(np.searchsorted(self.classes_, y)).min()
+        smallest = np.bincount(y).min()
         # dual coordinate descent, capped at liblinear's default 1000 passes (on the oversampled
         # pairs of class data, 18 570 x 2 176: 22 s against the primal solver's 101 s)
         svm = LinearSVC(
