@@ -7,6 +7,7 @@ LaTeX for papers), so that a run can be checked by reading JSON::
     hw.reports.save_table("table_4_1", df)              # reports/04_inverse_regression/table_4_1.*
     hw.reports.save_figure("fig_4_2", fig)
     hw.reports.save_metrics("summary", {"mae": 3.1})
+    hw.reports.save_claims(c4.thesis.claims(results))  # reports/04_.../thesis_claims.*
 
 The notebook's name comes from :func:`set_notebook`, or from ``HRI_NOTEBOOK``, which the headless
 runner sets. The root folder is :func:`hri_workbench.paths.reports_root` (``HRI_REPORTS_DIR``).
@@ -14,6 +15,11 @@ Every file is written under a temporary name and then renamed, so a reader never
 
 The JSON of a table is ``{"name", "notebook", "profile", "index", "columns", "records"}``, where
 ``records`` is one object per row, the index columns included; NaN becomes ``null``.
+
+Every notebook ends with the thesis's claims checked against its run (DESIGN §6): a list of
+:class:`Claim` (built by the chapter's ``thesis.claims``), laid out by :func:`claims_table` in one
+schema for every chapter — ``claim`` (index), ``thesis``, ``this run``, ``holds here`` (True,
+False, or None where this run cannot tell).
 """
 
 from __future__ import annotations
@@ -22,18 +28,24 @@ import json
 import math
 import os
 import re
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pandas as pd
 
 from .io import write_atomic
 from .paths import reports_root
+from .profiles import profile
 
 __all__ = [
+    "Claim",
+    "claims_table",
     "current_notebook",
     "notebook_dir",
+    "save_claims",
     "save_figure",
     "save_metrics",
     "save_table",
@@ -109,8 +121,6 @@ def to_jsonable(value: Any) -> Any:
 
 
 def _profile_name() -> str:
-    from .profiles import profile
-
     return profile().name
 
 
@@ -145,8 +155,6 @@ def save_table(
     dict
         ``{"csv": path, "json": path, "tex": path}``.
     """
-    import pandas as pd
-
     _check_name(name, "table name")
     if not isinstance(df, pd.DataFrame):
         raise TypeError(f"save_table({name!r}) needs a pandas DataFrame, got {type(df).__name__}")
@@ -204,3 +212,113 @@ def save_metrics(name: str, metrics: Mapping[str, Any], *, notebook: str | None 
     }
     text = json.dumps(payload, indent=2, ensure_ascii=False, allow_nan=False) + "\n"
     return _write_text(folder / f"{name}.json", text)
+
+
+@dataclass(frozen=True)
+class Claim:
+    """One claim of the thesis, checked against this run.
+
+    Attributes
+    ----------
+    claim : str
+        What the thesis says, in words, with the table or figure it rests on.
+    thesis : str
+        The thesis's own figures behind it (``"7.61 vs 8.60"``), or ``""`` where it states the
+        claim without numbers.
+    this_run : str
+        The same figures measured in this run.
+    holds : bool or None
+        Whether the claim holds in this run; None where this run cannot tell (a cell it did
+        not measure).
+    """
+
+    claim: str
+    thesis: str
+    this_run: str
+    holds: bool | None
+
+    @classmethod
+    def versus(
+        cls,
+        claim: str,
+        ours: tuple[float, float],
+        thesis: tuple[float, float] | None = None,
+        *,
+        lower_is_better: bool = True,
+        fmt: str = "{:.2f}",
+        unit: str = "",
+    ) -> Claim:
+        """ "A beats B": ``ours = (a, b)``; it holds when ``a < b`` (``a > b`` when higher is
+        better), and cannot be told when either is NaN.
+
+        >>> Claim.versus("DeepGUM beats L2", (7.6, 8.6), (7.61, 8.60)).this_run
+        '7.60 vs 8.60'
+        """
+
+        def pair(values):
+            return " vs ".join(fmt.format(v) + unit for v in values)
+
+        a, b = (float(v) for v in ours)
+        holds = (
+            None if math.isnan(a) or math.isnan(b) else bool(a < b if lower_is_better else a > b)
+        )
+        return cls(claim, pair(thesis) if thesis is not None else "", pair((a, b)), holds)
+
+    @classmethod
+    def gain(
+        cls,
+        claim: str,
+        ours: float,
+        thesis: float | None = None,
+        *,
+        fmt: str = "{:+.1f}",
+        unit: str = " points",
+    ) -> Claim:
+        """ "A improves on B": ``ours`` is the improvement (A's score − B's, or B's error − A's);
+        it holds when positive.
+
+        >>> Claim.gain("full beats single on A", 24.66, 18.2).thesis
+        '+18.2 points'
+        """
+        ours = float(ours)
+        text = "" if thesis is None else fmt.format(float(thesis)) + unit
+        holds = None if math.isnan(ours) else bool(ours > 0)
+        return cls(claim, text, fmt.format(ours) + unit, holds)
+
+
+def claims_table(claims: Iterable[Claim]) -> pd.DataFrame:
+    """The claims as one table: index ``claim``; columns ``thesis``, ``this run``, ``holds here``.
+
+    Raises
+    ------
+    TypeError
+        When an item is not a :class:`Claim`.
+    ValueError
+        When two claims have the same text (the index names each claim once).
+    """
+    claims = list(claims)
+    for k, c in enumerate(claims):
+        if not isinstance(c, Claim):
+            raise TypeError(f"claims[{k}] is a {type(c).__name__}, not a hw.reports.Claim")
+    texts = [c.claim for c in claims]
+    repeated = sorted({t for t in texts if texts.count(t) > 1})
+    if repeated:
+        raise ValueError(f"claims must be distinct; repeated: {repeated}")
+    table = pd.DataFrame(
+        {
+            "thesis": [c.thesis for c in claims],
+            "this run": [c.this_run for c in claims],
+            "holds here": pd.array([c.holds for c in claims], dtype="boolean"),
+        },
+        index=pd.Index(texts, name="claim"),
+    )
+    return table
+
+
+def save_claims(
+    claims: Iterable[Claim], name: str = "thesis_claims", *, notebook: str | None = None
+) -> pd.DataFrame:
+    """Save :func:`claims_table` of ``claims`` as a table (:func:`save_table`) and return it."""
+    table = claims_table(claims)
+    save_table(name, table, notebook=notebook)
+    return table

@@ -127,3 +127,37 @@ def test_written_files_get_the_usual_mode(tmp_path):
     umask = os.umask(0)
     os.umask(umask)
     assert stat.S_IMODE(path.stat().st_mode) == 0o666 & ~umask
+
+
+def test_claims_share_one_schema_and_save_as_json(tmp_path, monkeypatch):
+    from hri_workbench.reports import Claim, claims_table, save_claims
+
+    monkeypatch.setenv("HRI_REPORTS_DIR", str(tmp_path))
+    claims = [
+        Claim.versus("DeepGUM beats L2 (Table 5.4)", (7.6, 8.6), (7.61, 8.60)),
+        Claim.versus("VisNet beats AudNet", (0.2, 0.3), lower_is_better=False, fmt="{:.3f}"),
+        Claim.gain("full beats single on A", 24.66, 18.2),
+        Claim.gain("smoothing helps on B", float("nan")),
+        Claim("a claim this run cannot test", "74.5", "", None),
+    ]
+    table = claims_table(claims)
+    assert list(table.columns) == ["thesis", "this run", "holds here"]
+    assert table.index.name == "claim"
+    assert table["holds here"].tolist()[:3] == [True, False, True]
+    assert table["holds here"].isna().tolist() == [False, False, False, True, True]
+    assert table.loc["DeepGUM beats L2 (Table 5.4)", "this run"] == "7.60 vs 8.60"
+    assert table.loc["VisNet beats AudNet", "thesis"] == ""
+    assert table.loc["full beats single on A", "thesis"] == "+18.2 points"
+    save_claims(claims, notebook="nb")
+    records = json.loads((tmp_path / "nb" / "thesis_claims.json").read_text())["records"]
+    assert [r["holds here"] for r in records] == [True, False, True, None, None]
+
+
+def test_claims_table_rejects_repeats_and_other_types():
+    from hri_workbench.reports import Claim, claims_table
+
+    one = Claim.gain("x improves", 1.0)
+    with pytest.raises(ValueError, match=r"repeated: \['x improves'\]"):
+        claims_table([one, one])
+    with pytest.raises(TypeError, match=r"claims\[1\] is a dict"):
+        claims_table([one, {"claim": "y"}])
