@@ -62,13 +62,6 @@ _DESCRIPTIONS = {
 _NOTEBOOK_TIMEOUTS = {"ci": 300, "class": 1800, "full": 24 * 3600}
 
 _SECTIONS: dict[str, dict[str, Any]] = {}
-# sections registered by a module other than hri_workbench.<section>
-_SECTION_MODULES = {
-    "inverse": "hri_workbench.regression.chapter4",
-    "deepgum": "hri_workbench.regression.chapter5",
-    "gaze": "hri_workbench.gaze.chapter3",
-    "activity": "hri_workbench.activity.chapter2",
-}
 
 
 def register_sizes(section: str, sizes: Mapping[str, Any]) -> None:
@@ -132,7 +125,7 @@ class Profile:
         if section.startswith("_"):
             raise AttributeError(section)
         if section not in _SECTIONS:
-            module = _SECTION_MODULES.get(section, f"hri_workbench.{section}")
+            module = f"hri_workbench.{section}"  # its package registers the section
             try:
                 found = importlib.util.find_spec(module) is not None
             except ModuleNotFoundError:

@@ -45,7 +45,9 @@ def test_unknown_section_lists_the_known_ones():
         _ = hw.profile("ci").nonexistent
 
 
-@pytest.mark.parametrize("section", ["intro", "regression", "inverse", "deepgum", "gaze"])
+@pytest.mark.parametrize(
+    "section", ["intro", "regression", "inverse", "robust", "gaze", "activity"]
+)
 def test_every_chapter_section_resolves_in_a_fresh_interpreter(section):
     # a notebook asks hw.profile().<section> before importing the module that registers it
     code = f"import hri_workbench as hw; print(type(hw.profile('ci').{section}).__name__)"

@@ -12,6 +12,7 @@ first use.
 from __future__ import annotations
 
 from .._lazy import lazy_getattr
+from . import sizes as sizes  # registers hw.profile().activity
 
 _EXPORTS = {
     "GroupActivityModel": "model",

@@ -9,6 +9,7 @@ notebook's experiments (:mod:`.chapter3`). Submodules load on first use.
 from __future__ import annotations
 
 from .._lazy import lazy_getattr
+from . import sizes as sizes  # registers hw.profile().gaze
 
 _EXPORTS = {
     "SimulatedGazeEnv": "env",

@@ -26,8 +26,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from ..profiles import register_sizes
 from .env import REWARDS
+from .sizes import Chapter3Sizes
 
 __all__ = [
     "EVAL_SEED",
@@ -84,107 +84,6 @@ THESIS_TABLE_3_5 = pd.DataFrame(
     index=pd.Index(
         ["Ban+Rand", "Ban+Center", "Ban+Body", "Ban+Audio", "Bennewitz", "LFNet"], name="policy"
     ),
-)
-
-
-@dataclass(frozen=True)
-class Chapter3Sizes:
-    """Sizes of notebook 03 (``hw.profile().gaze``).
-
-    Attributes
-    ----------
-    train_steps : int
-        Environment steps of one DQN training (the thesis: 150 000, §3.5).
-    learning_starts : int
-        Transitions collected before the first gradient step.
-    runs : int
-        Trainings (seeds) per row of Table 3.4, whose LFNet runs are also Table 3.5's.
-    study_runs : int
-        Trainings per row of Tables 3.1–3.3 and Fig. 3.5 (the thesis: 5 everywhere).
-    windows, gammas, lstm_sizes : tuple
-        The rows of Tables 3.1 (Δ_T + 1), 3.2 (γ) and 3.3.
-    n_envs : int
-        Environments stepped at once during training (:class:`~.dqn.DQNConfig`).
-    eval_envs, eval_steps : int
-        The evaluation episodes: ``eval_envs`` environments for ``eval_steps`` vector steps (a
-        multiple of ``episode_steps``).
-    episode_steps : int
-        Length of an episode.
-    nao_episodes, nao_episode_steps : int
-        Part 2: the seeded episodes every policy meets in the NAO scene, and their length.
-    """
-
-    train_steps: int
-    learning_starts: int
-    runs: int
-    study_runs: int
-    windows: tuple[int, ...]
-    gammas: tuple[float, ...]
-    lstm_sizes: tuple[int, ...]
-    n_envs: int
-    eval_envs: int
-    eval_steps: int
-    episode_steps: int
-    nao_episodes: int
-    nao_episode_steps: int
-
-    def __post_init__(self) -> None:
-        if self.eval_steps % self.episode_steps:
-            raise ValueError(
-                f"eval_steps ({self.eval_steps}) must be a multiple of episode_steps "
-                f"({self.episode_steps})"
-            )
-
-
-register_sizes(
-    "gaze",
-    {
-        "ci": Chapter3Sizes(
-            train_steps=3_000,
-            learning_starts=500,
-            runs=1,
-            study_runs=1,
-            windows=(1, 5),
-            gammas=(0.5, 0.9),
-            lstm_sizes=(30, 60),
-            n_envs=16,
-            eval_envs=8,
-            eval_steps=100,
-            episode_steps=100,
-            nao_episodes=2,
-            nao_episode_steps=20,
-        ),
-        "class": Chapter3Sizes(
-            train_steps=30_000,
-            learning_starts=2_000,
-            runs=2,
-            study_runs=1,
-            windows=(1, 3, 5, 10),
-            gammas=(0.25, 0.5, 0.9, 0.99),
-            lstm_sizes=(30, 60, 120),
-            n_envs=16,
-            eval_envs=32,
-            eval_steps=1_000,
-            episode_steps=100,
-            nao_episodes=12,
-            nao_episode_steps=100,
-        ),
-        "full": Chapter3Sizes(
-            train_steps=150_000,
-            learning_starts=2_000,
-            runs=5,
-            study_runs=5,
-            windows=(1, 2, 3, 5, 10, 20, 128),
-            gammas=(0.25, 0.5, 0.75, 0.9, 0.99),
-            lstm_sizes=(30, 60, 120),
-            n_envs=16,
-            eval_envs=64,
-            eval_steps=2_000,
-            episode_steps=100,
-            nao_episodes=50,
-            nao_episode_steps=100,
-        ),
-    },
 )
 
 

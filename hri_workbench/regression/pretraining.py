@@ -31,8 +31,9 @@ from ..data.cache import cache_key
 from ..data.faces import RENDERER_VERSION, render_heads
 from ..io import write_atomic
 from ..paths import cache_root
-from ..profiles import seed_everything
+from ..profiles import profile, seed_everything
 from .backbones import BackboneConfig, RegressionNet, build_backbone
+from .sizes import RegressionSizes
 from .training import images_to_tensor
 
 __all__ = [
@@ -41,6 +42,7 @@ __all__ = [
     "build_pretrained",
     "load_pretrained",
     "pretrain_classification",
+    "pretrained_backbone",
 ]
 
 _IDENTITY_SEED_OFFSET = 10_000  # pretext people are drawn apart from every regression set
@@ -235,6 +237,40 @@ def pretrain_classification(
         meta = {"params": key_params, "history": rows}
         write_atomic(meta_path, lambda tmp: tmp.write_text(json.dumps(meta, indent=1)))
     return PretrainResult(state, history, path)
+
+
+def pretrained_backbone(
+    sizes: RegressionSizes | None = None, *, progress: bool = True
+) -> tuple[BackboneConfig, PretrainResult]:
+    """The backbone of a profile's regression sizes and its pretext pretraining (cached).
+
+    What notebooks 01, 04 and 05 start from: Table 6.1's baseline topology (``sizes.arch`` at
+    ``sizes.width``, BN in the convolutions as ``sizes.conv_batch_norm`` says) and its trunk
+    trained by :func:`pretrain_classification` on ``sizes.pretrain_images`` rendered people.
+
+    Parameters
+    ----------
+    sizes : RegressionSizes, optional
+        Default: ``hw.profile().regression``.
+    progress : bool, default True
+
+    Returns
+    -------
+    (BackboneConfig, PretrainResult)
+    """
+    sizes = sizes if sizes is not None else profile().regression
+    backbone = BackboneConfig(
+        arch=sizes.arch, width=sizes.width, conv_batch_norm=sizes.conv_batch_norm
+    )
+    pretext = PretrainConfig(
+        n_images=sizes.pretrain_images,
+        n_identities=sizes.pretrain_identities,
+        epochs=sizes.pretrain_epochs,
+    )
+    result = pretrain_classification(
+        backbone, pretext, image_size=sizes.image_size, progress=progress
+    )
+    return backbone, result
 
 
 def load_pretrained(net: RegressionNet, state_dict: dict[str, torch.Tensor]) -> list[str]:

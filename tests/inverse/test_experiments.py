@@ -1,4 +1,4 @@
-"""The experiment wiring of chapter 4 (hri_workbench.regression.chapter4)."""
+"""The experiment wiring of chapter 4 (hri_workbench.inverse.experiments)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 
 import hri_workbench as hw
-from hri_workbench.regression import chapter4 as c4
+from hri_workbench.inverse import experiments as c4
 
 
 @pytest.fixture(scope="module")

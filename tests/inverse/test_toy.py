@@ -10,8 +10,8 @@ import pytest
 
 matplotlib.use("Agg")
 
+from hri_workbench.inverse.toy import em_trace, plot_em_state, toy_data
 from hri_workbench.regression.gllim import GLLiM
-from hri_workbench.regression.gllim_toy import em_trace, plot_em_state, toy_data
 
 
 def test_stepwise_em_is_monotone_and_equals_one_fit():

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .gllim import GLLiM
+from ..regression.gllim import GLLiM
 
 __all__ = ["EMState", "em_trace", "plot_em_state", "toy_data"]
 

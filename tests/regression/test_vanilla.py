@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 import torch
@@ -48,6 +50,22 @@ def test_pretraining_runs_is_cached_and_loads_the_trunk_only(monkeypatch):
     assert taken and all(not k.startswith(("reg.", "bn.")) for k in taken)
     assert torch.equal(net.cb1[0].weight, first.state_dict["cb1.0.weight"])
     assert torch.equal(net.reg.weight, reg_before)
+
+
+def test_pretrained_backbone_follows_the_regression_sizes():
+    sizes = dataclasses.replace(
+        hw.profile("ci").regression,
+        image_size=32,
+        pretrain_images=48,
+        pretrain_identities=4,
+        pretrain_epochs=1,
+    )
+    backbone, result = pretraining.pretrained_backbone(sizes, progress=False)
+    assert (backbone.arch, backbone.width) == (sizes.arch, sizes.width)
+    assert backbone.conv_batch_norm == sizes.conv_batch_norm
+    pretext = PretrainConfig(n_images=48, n_identities=4, epochs=1)
+    again = pretraining.pretrain_classification(backbone, pretext, image_size=32, progress=False)
+    assert again.path == result.path  # the same cached pretraining
 
 
 def test_pretrained_weights_of_another_network_are_refused():

@@ -21,7 +21,7 @@ from hri_workbench.activity.loaders import (
     read_annotations,
 )
 
-MANIFEST = Path(__file__).resolve().parents[1] / "data_manifests" / "collective_activity.toml"
+MANIFEST = Path(__file__).resolve().parents[2] / "data_manifests" / "collective_activity.toml"
 
 # (frame, x, y, w, h, action code, pose code)
 ROWS = [

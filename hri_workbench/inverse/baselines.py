@@ -52,8 +52,8 @@ from sklearn.preprocessing import StandardScaler
 from sklearn.svm import SVR
 from sklearn.utils.validation import check_is_fitted
 
-from .gllim import GLLiM
-from .training import check_uint8_images, images_to_tensor
+from ..regression.gllim import GLLiM
+from ..regression.training import check_uint8_images, images_to_tensor
 
 __all__ = [
     "SVR_DEFAULTS",

@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 import torch
 
-from hri_workbench.regression import chapter5 as c5
 from hri_workbench.regression import deepgum as dg
 from hri_workbench.regression.backbones import BackboneConfig, build_backbone
 from hri_workbench.regression.training import TrainConfig, prefix_features
+from hri_workbench.robust import experiments as c5
 
 
 def test_biweight_is_l2_near_zero_and_flat_beyond_c():

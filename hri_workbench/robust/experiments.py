@@ -17,7 +17,7 @@ and every fit trains only the rest. DeepGUM's initialisation (L2 training until 
 criterion, Algorithm 2) is the L2 baseline itself — same network, data and seed — so DeepGUM
 starts from the L2 baseline's weights instead of training them twice.
 
-Sizes are ``hw.profile().deepgum`` (:class:`Chapter5Sizes`).
+Sizes are ``hw.profile().robust`` (:class:`Chapter5Sizes`).
 """
 
 from __future__ import annotations
@@ -29,15 +29,15 @@ import numpy as np
 import pandas as pd
 import torch
 
-from ..profiles import register_sizes
-from .deepgum import METHODS, RobustConfig, train_robust
-from .training import (
+from ..regression.deepgum import METHODS, RobustConfig, train_robust
+from ..regression.training import (
     PrefixFeatures,
     TrainConfig,
     predict,
     prefix_features,
     standardized_mirror,
 )
+from .sizes import Chapter5Sizes
 
 __all__ = [
     "THESIS_TABLE_5_4",
@@ -59,100 +59,6 @@ THESIS_TABLE_5_4 = pd.DataFrame(
         "RMSE": ["12.03 ± 1.66", "11.56 ± 1.95", "11.37 ± 1.34"],
     },
     index=pd.Index(METHODS, name="method"),
-)
-
-
-@dataclass(frozen=True)
-class Chapter5Sizes:
-    """Sizes of notebook 05 (``hw.profile().deepgum``); the backbone and the pretext
-    pretraining come from ``hw.profile().regression``.
-
-    Attributes
-    ----------
-    landmark_images, landmark_identities : int
-        Synthetic faces of §5.4.4 (the thesis: LFW + NET, 13 466 faces).
-    rates : tuple of float
-        Outlier rates of Fig. 5.8 (the thesis: 0 … 50 %).
-    outlier_types : tuple of str
-        Of :data:`~.outliers.OUTLIER_TYPES`.
-    yaw_images, yaw_identities, folds : int
-        The McGill-like set of §5.4.3 and its k-fold cross-validation (the thesis: 7 folds).
-    yaw_outlier_rate, yaw_noise_std : float
-        :func:`~.outliers.two_step_labels`'s share of far-off labels and its small noise (°).
-    lr, batch_size, max_epochs, patience : float, int
-        Every SGD phase (§5.4: mini-batch 128, patience 5; the learning rate: see the notebook).
-    max_outer : int
-        DeepGUM's most EM + SGD iterations.
-    """
-
-    landmark_images: int
-    landmark_identities: int
-    rates: tuple[float, ...]
-    outlier_types: tuple[str, ...]
-    yaw_images: int
-    yaw_identities: int
-    folds: int
-    yaw_outlier_rate: float
-    yaw_noise_std: float
-    lr: float
-    batch_size: int
-    max_epochs: int
-    patience: int
-    max_outer: int
-
-
-register_sizes(
-    "deepgum",
-    {
-        "ci": Chapter5Sizes(
-            landmark_images=300,
-            landmark_identities=10,
-            rates=(0.3,),
-            outlier_types=("l-UGO", "g-UGO", "NGO"),
-            yaw_images=240,
-            yaw_identities=9,
-            folds=3,
-            yaw_outlier_rate=0.2,
-            yaw_noise_std=3.0,
-            lr=1e-3,
-            batch_size=64,
-            max_epochs=2,
-            patience=1,
-            max_outer=2,
-        ),
-        "class": Chapter5Sizes(
-            landmark_images=2000,
-            landmark_identities=40,
-            rates=(0.0, 0.1, 0.3, 0.5),
-            outlier_types=("l-UGO", "g-UGO", "NGO"),
-            yaw_images=2400,
-            yaw_identities=48,
-            folds=3,
-            yaw_outlier_rate=0.2,
-            yaw_noise_std=3.0,
-            lr=1e-3,
-            batch_size=64,
-            max_epochs=30,
-            patience=5,
-            max_outer=5,
-        ),
-        "full": Chapter5Sizes(
-            landmark_images=13_466,
-            landmark_identities=200,
-            rates=(0.0, 0.1, 0.2, 0.3, 0.4, 0.5),
-            outlier_types=("l-UGO", "g-UGO", "NGO"),
-            yaw_images=20_000,
-            yaw_identities=35,
-            folds=7,
-            yaw_outlier_rate=0.2,
-            yaw_noise_std=3.0,
-            lr=1e-4,
-            batch_size=128,
-            max_epochs=100,
-            patience=5,
-            max_outer=10,
-        ),
-    },
 )
 
 
@@ -188,7 +94,7 @@ class Net:
 
     def build(self, seed: int):
         """A fresh network: seeded initialisation of what the pretext did not train."""
-        from .pretraining import build_pretrained
+        from ..regression.pretraining import build_pretrained
 
         return build_pretrained(
             self.backbone,
@@ -396,7 +302,7 @@ def run_figure_5_8(
     from tqdm.auto import tqdm
 
     from ..data.faces import identity_split, landmark_mirror_targets
-    from .metrics import landmark_failure_rate, outlier_precision_recall
+    from ..regression.metrics import landmark_failure_rate, outlier_precision_recall
     from .outliers import GRANULARITY, corrupt
 
     train, val, test = identity_split(faces, (0.6, 0.2, 0.2), seed=seed)
@@ -472,8 +378,8 @@ def run_table_5_4(
     """
     from tqdm.auto import tqdm
 
-    from .chapter4 import fold_indices, identity_folds
-    from .metrics import outlier_precision_recall
+    from ..inverse.experiments import fold_indices, identity_folds
+    from ..regression.metrics import outlier_precision_recall
     from .outliers import two_step_labels
 
     yaw = heads.pose[:, 1:2].astype(np.float64)

@@ -14,8 +14,7 @@ from sklearn.model_selection import GridSearchCV
 from threadpoolctl import threadpool_limits
 
 from hri_workbench.data.faces import render_heads
-from hri_workbench.regression.backbones import BackboneConfig, build_backbone
-from hri_workbench.regression.baselines import (
+from hri_workbench.inverse.baselines import (
     CNNFeatures,
     HOGPyramid,
     make_cnn_ir,
@@ -23,6 +22,7 @@ from hri_workbench.regression.baselines import (
     make_hog_ir,
     make_hog_svr,
 )
+from hri_workbench.regression.backbones import BackboneConfig, build_backbone
 from hri_workbench.regression.training import images_to_tensor
 from hri_workbench.regression.vanilla import mean_pose_baseline
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from hri_workbench.regression import outliers
-from hri_workbench.regression.outliers import (
+from hri_workbench.robust import outliers
+from hri_workbench.robust.outliers import (
     GRANULARITY,
     OUTLIER_TYPES,
     corrupt,

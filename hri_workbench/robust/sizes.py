@@ -1,0 +1,103 @@
+"""Experiment sizes of notebook 05 per profile (DESIGN §3): ``hw.profile().robust``."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..profiles import register_sizes
+
+__all__ = ["Chapter5Sizes"]
+
+
+@dataclass(frozen=True)
+class Chapter5Sizes:
+    """Sizes of notebook 05 (``hw.profile().robust``); the backbone and the pretext
+    pretraining come from ``hw.profile().regression``.
+
+    Attributes
+    ----------
+    landmark_images, landmark_identities : int
+        Synthetic faces of §5.4.4 (the thesis: LFW + NET, 13 466 faces).
+    rates : tuple of float
+        Outlier rates of Fig. 5.8 (the thesis: 0 … 50 %).
+    outlier_types : tuple of str
+        Of :data:`~.outliers.OUTLIER_TYPES`.
+    yaw_images, yaw_identities, folds : int
+        The McGill-like set of §5.4.3 and its k-fold cross-validation (the thesis: 7 folds).
+    yaw_outlier_rate, yaw_noise_std : float
+        :func:`~.outliers.two_step_labels`'s share of far-off labels and its small noise (°).
+    lr, batch_size, max_epochs, patience : float, int
+        Every SGD phase (§5.4: mini-batch 128, patience 5; the learning rate: see the notebook).
+    max_outer : int
+        DeepGUM's most EM + SGD iterations.
+    """
+
+    landmark_images: int
+    landmark_identities: int
+    rates: tuple[float, ...]
+    outlier_types: tuple[str, ...]
+    yaw_images: int
+    yaw_identities: int
+    folds: int
+    yaw_outlier_rate: float
+    yaw_noise_std: float
+    lr: float
+    batch_size: int
+    max_epochs: int
+    patience: int
+    max_outer: int
+
+
+register_sizes(
+    "robust",
+    {
+        "ci": Chapter5Sizes(
+            landmark_images=300,
+            landmark_identities=10,
+            rates=(0.3,),
+            outlier_types=("l-UGO", "g-UGO", "NGO"),
+            yaw_images=240,
+            yaw_identities=9,
+            folds=3,
+            yaw_outlier_rate=0.2,
+            yaw_noise_std=3.0,
+            lr=1e-3,
+            batch_size=64,
+            max_epochs=2,
+            patience=1,
+            max_outer=2,
+        ),
+        "class": Chapter5Sizes(
+            landmark_images=2000,
+            landmark_identities=40,
+            rates=(0.0, 0.1, 0.3, 0.5),
+            outlier_types=("l-UGO", "g-UGO", "NGO"),
+            yaw_images=2400,
+            yaw_identities=48,
+            folds=3,
+            yaw_outlier_rate=0.2,
+            yaw_noise_std=3.0,
+            lr=1e-3,
+            batch_size=64,
+            max_epochs=30,
+            patience=5,
+            max_outer=5,
+        ),
+        "full": Chapter5Sizes(
+            landmark_images=13_466,
+            landmark_identities=200,
+            rates=(0.0, 0.1, 0.2, 0.3, 0.4, 0.5),
+            outlier_types=("l-UGO", "g-UGO", "NGO"),
+            yaw_images=20_000,
+            yaw_identities=35,
+            folds=7,
+            yaw_outlier_rate=0.2,
+            yaw_noise_std=3.0,
+            lr=1e-4,
+            batch_size=128,
+            max_epochs=100,
+            patience=5,
+            max_outer=10,
+        ),
+    },
+)
