@@ -1,5 +1,7 @@
-"""hri-workbench: the helper package behind the notebooks that reproduce Lathuilière (2018),
-*Deep Regression Models and Computer Vision Applications for Multiperson Human-Robot Interaction*.
+"""hri-workbench: the helper package behind the notebooks that reproduce Lathuilière (2018).
+
+The thesis: *Deep Regression Models and Computer Vision Applications for Multiperson Human-Robot
+Interaction* (Université Grenoble Alpes, 2018).
 
 Importing the package is cheap: the subpackages (``stats``, ``reports``, ``widgets``,
 ``notebooks``, and the chapter folders) load on first use, ``hw.stats.compare(...)``.
@@ -7,27 +9,27 @@ Importing the package is cheap: the subpackages (``stats``, ``reports``, ``widge
 
 from __future__ import annotations
 
-import importlib
-import importlib.util
 from typing import TYPE_CHECKING
 
+from ._lazy import lazy_getattr
 from .profiles import Profile, profile, seed_everything
 
 __version__ = "0.1.0"
 
 __all__ = ["Profile", "__version__", "profile", "seed_everything"]
 
-_SUBMODULES = {"cli", "notebooks", "paths", "profiles", "reports", "stats", "widgets"}  # for dir()
+# for dir(): the shared modules and the chapter folders
+_SUBMODULES = {
+    *("cli", "notebooks", "paths", "profiles", "reports", "stats", "validation", "widgets"),
+    *("data", "regression", "activity", "gaze", "inverse", "robust"),
+}
 
 if TYPE_CHECKING:  # pragma: no cover
     from . import notebooks, paths, reports, stats, widgets  # noqa: F401
 
 
-def __getattr__(name: str):
-    # Any subpackage or module loads on first use (chapter folders included).
-    if not name.startswith("_") and importlib.util.find_spec(f"{__name__}.{name}") is not None:
-        return importlib.import_module(f".{name}", __name__)
-    raise AttributeError(f"module 'hri_workbench' has no attribute {name!r}")
+# any subpackage or module loads on first use (chapter folders included)
+__getattr__ = lazy_getattr(__name__, {})
 
 
 def __dir__() -> list[str]:

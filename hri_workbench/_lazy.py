@@ -8,8 +8,11 @@ from collections.abc import Callable, Mapping
 
 
 def lazy_getattr(package: str, exports: Mapping[str, str]) -> Callable[[str], object]:
-    """A module-level ``__getattr__`` for ``package``: a name of ``exports`` (name → submodule)
-    comes from its submodule, any other public name is a submodule loaded on first use."""
+    """Build a module-level ``__getattr__`` for ``package``.
+
+    A name of ``exports`` (name → submodule) comes from its submodule; any other public name is a
+    submodule, loaded on first use.
+    """
 
     def __getattr__(name: str):
         if name in exports:

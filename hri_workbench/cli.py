@@ -18,15 +18,13 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
-from .profiles import PROFILE_NAMES
+from .notebooks import NotebookError, execute, resolve_notebooks
+from .profiles import PROFILE_NAMES, profile
 
 __all__ = ["main"]
 
 
 def _run(args: argparse.Namespace) -> int:
-    from .notebooks import NotebookError, execute, resolve_notebooks
-    from .profiles import profile
-
     try:
         prof = profile(args.profile)
         paths = resolve_notebooks(args.notebooks, root=args.notebooks_dir)
@@ -54,8 +52,6 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _profiles(args: argparse.Namespace) -> int:
-    from .profiles import profile
-
     names = [args.name] if args.name else list(PROFILE_NAMES)
     print(json.dumps({n: profile(n).to_dict() for n in names}, indent=2))
     return 0

@@ -23,6 +23,11 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+import nbformat
+from nbclient import NotebookClient
+from nbclient.exceptions import CellExecutionError, CellTimeoutError, DeadKernelError
+from nbconvert import HTMLExporter
+
 from .io import write_atomic
 from .paths import notebooks_root, reports_root
 from .profiles import profile as get_profile
@@ -194,10 +199,6 @@ def execute(
     FileNotFoundError
         When ``path`` does not exist.
     """
-    import nbformat
-    from nbclient import NotebookClient
-    from nbclient.exceptions import CellExecutionError, CellTimeoutError, DeadKernelError
-
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"notebook {path} does not exist")
@@ -274,8 +275,6 @@ def execute(
 
 
 def _to_html(nb) -> str:
-    from nbconvert import HTMLExporter
-
     exporter = HTMLExporter(template_name="lab")
     body, _ = exporter.from_notebook_node(nb)
     return body

@@ -195,7 +195,7 @@ def configure_torch() -> int:
     Does nothing (returns 0) when torch is not installed.
     """
     try:
-        import torch
+        import torch  # local: `import hri_workbench` must not load torch (it loads profiles)
     except ImportError:
         return 0
     threads = n_cores()
@@ -228,7 +228,7 @@ def seed_everything(seed: int) -> np.random.Generator:
     random.seed(seed)
     np.random.seed(seed)  # noqa: NPY002 — libraries that use the legacy global state
     try:
-        import torch
+        import torch  # local, as in configure_torch
     except ImportError:
         pass
     else:

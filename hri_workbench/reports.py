@@ -248,8 +248,10 @@ class Claim:
         fmt: str = "{:.2f}",
         unit: str = "",
     ) -> Claim:
-        """ "A beats B": ``ours = (a, b)``; it holds when ``a < b`` (``a > b`` when higher is
-        better), and cannot be told when either is NaN.
+        """Claim that A beats B, with ``ours = (a, b)``.
+
+        It holds when ``a < b`` (``a > b`` when higher is better), and cannot be told when
+        either is NaN.
 
         >>> Claim.versus("DeepGUM beats L2", (7.6, 8.6), (7.61, 8.60)).this_run
         '7.60 vs 8.60'
@@ -274,8 +276,9 @@ class Claim:
         fmt: str = "{:+.1f}",
         unit: str = " points",
     ) -> Claim:
-        """ "A improves on B": ``ours`` is the improvement (A's score − B's, or B's error − A's);
-        it holds when positive.
+        """Claim that A improves on B, by ``ours`` (A's score − B's, or B's error − A's).
+
+        It holds when ``ours`` is positive, and cannot be told when it is NaN.
 
         >>> Claim.gain("full beats single on A", 24.66, 18.2).thesis
         '+18.2 points'

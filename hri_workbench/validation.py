@@ -90,8 +90,9 @@ def check_real(
 
 
 def check_int(value: Any, name: str, *, low: int | None = None, high: int | None = None) -> int:
-    """Check that ``value`` is an integer (numpy integers included, booleans not) in
-    ``[low, high]``; return it as an ``int``.
+    """Check that ``value`` is an integer in ``[low, high]``; return it as an ``int``.
+
+    numpy integers are integers; booleans are not.
 
     Raises
     ------

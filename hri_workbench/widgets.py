@@ -13,7 +13,6 @@ How it tells the two apart
    tests) sets it in the kernel's environment.
 2. The code does not run in a Jupyter kernel at all (a plain ``python`` script, pytest): there is
    no IPython kernel to send widget messages to.
-3. ipywidgets is not installed.
 
 Any other value of ``HRI_HEADLESS`` leaves the decision to rules 2 and 3. A notebook executed by
 another headless tool (plain ``jupyter nbconvert --execute``) without ``HRI_HEADLESS=1`` gets real
@@ -25,7 +24,7 @@ Controls
 integers), ``dropdown(options, value=...)``, ``checkbox(value)``, ``fixed(value)``; an
 ``ipywidgets`` widget (its ``.value`` is the headless default); or any other value, passed as it is.
 
-This is the only module of the package that imports IPython or ipywidgets, and it does so lazily.
+This is the only module of the package that imports IPython or ipywidgets (DESIGN §2).
 """
 
 from __future__ import annotations
@@ -35,6 +34,10 @@ import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
+
+import ipywidgets as w
+from IPython import get_ipython
+from IPython.display import display
 
 __all__ = ["Control", "checkbox", "dropdown", "fixed", "has_frontend", "interact", "slider"]
 
@@ -51,8 +54,6 @@ class Control:
 
     def widget(self, description: str):
         """The ipywidgets widget for this control."""
-        import ipywidgets as w
-
         style = {"description_width": "initial"}
         if self.kind == "int_slider":
             return w.IntSlider(
@@ -129,27 +130,13 @@ def has_frontend() -> bool:
     flag = os.environ.get("HRI_HEADLESS", "").strip().lower()
     if flag in _TRUE:
         return False
-    try:
-        from IPython import get_ipython
-    except ImportError:
-        return False
     shell = get_ipython()
-    if shell is None or getattr(shell, "kernel", None) is None:
-        return False
-    try:
-        import ipywidgets  # noqa: F401
-    except ImportError:
-        return False
-    return True
+    return shell is not None and getattr(shell, "kernel", None) is not None
 
 
 def _default(control: Any) -> Any:
     if isinstance(control, Control):
         return control.value
-    try:
-        import ipywidgets as w
-    except ImportError:
-        return control
     if isinstance(control, w.fixed):
         return control.value
     if isinstance(control, w.ValueWidget):
@@ -158,8 +145,6 @@ def _default(control: Any) -> Any:
 
 
 def _as_widget(name: str, control: Any):
-    import ipywidgets as w
-
     if isinstance(control, Control):
         return control.widget(name)
     if isinstance(control, w.Widget | w.fixed):
@@ -197,9 +182,6 @@ def interact(fn: Callable | None = None, /, **controls: Any):
         except AttributeError:  # builtins and bound methods take no attributes
             pass
         return fn
-    import ipywidgets as w
-    from IPython.display import display
-
     panel = w.interactive(fn, **{name: _as_widget(name, c) for name, c in controls.items()})
     display(panel)
     return fn

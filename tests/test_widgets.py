@@ -51,12 +51,11 @@ def test_outside_a_kernel_there_is_no_frontend(monkeypatch):
 
 
 def test_with_a_frontend_real_widgets_are_displayed(monkeypatch):
-    import IPython.display
     import ipywidgets as w
 
     shown = []
     monkeypatch.setattr(widgets, "has_frontend", lambda: True)
-    monkeypatch.setattr(IPython.display, "display", shown.append)
+    monkeypatch.setattr(widgets, "display", shown.append)
     hw.widgets.interact(
         lambda k, m: None, k=widgets.slider(1, 10, 3), m=widgets.dropdown(["x", "y"], "y")
     )

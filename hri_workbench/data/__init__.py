@@ -1,15 +1,12 @@
 """Synthetic data generators (pybullet renderers, scene simulators) and real-data loaders.
 
-Submodules load on first use: ``hw.data.faces`` (rendered heads of §4.5), ``hw.data.cache``.
+Submodules load on first use: ``hw.data.faces`` (the rendered heads of §4.5 and §5.4),
+``hw.data.humanoid`` (the articulated people of chapters 2 and 3), ``hw.data.cache`` (keys and
+files of the generated sets).
 """
 
 from __future__ import annotations
 
-import importlib
-import importlib.util
+from .._lazy import lazy_getattr
 
-
-def __getattr__(name: str):
-    if not name.startswith("_") and importlib.util.find_spec(f"{__name__}.{name}") is not None:
-        return importlib.import_module(f".{name}", __name__)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+__getattr__ = lazy_getattr(__name__, {})

@@ -136,7 +136,7 @@ def _latex_escape(text: str) -> str:
 
 
 def to_latex(table: pd.DataFrame, digits: int = 2, caption: str | None = None) -> str:
-    """The compare table as a LaTeX ``tabular``: ``[3.66 3.79]$^{***}$``, circles as ``\\circ``."""
+    r"""The compare table as a LaTeX ``tabular``: ``[3.66 3.79]$^{***}$``, circles as ``\circ``."""
 
     def cell(interval: str, mark: str) -> str:
         if not mark:
