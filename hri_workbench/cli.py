@@ -1,10 +1,14 @@
 """The ``hri-workbench`` command.
 
-``hri-workbench run [NOTEBOOK ... | all] --profile P``
+``hri-workbench run [NOTEBOOK ... | all] --profile P [--force] [--timeout S]``
     Execute notebooks headlessly (:func:`hri_workbench.notebooks.execute`) and write
-    ``reports/<notebook>/``. Prints one line per notebook — name, seconds, ``ok`` or ``failed`` —
-    and, when any failed, exits with status 1 after naming each failing notebook's cell, its first
-    line and the error.
+    ``reports/<notebook>/``, with a progress bar per notebook (cells done / total, elapsed, the
+    section running). A notebook whose report already holds a finished run of the same notebook,
+    package source and profile is skipped (``--force`` reruns it), so a rerun after a crash picks
+    up where the last one stopped. Prints one line per notebook as it ends — name, seconds,
+    ``ok`` / ``failed`` / ``skipped`` — then a summary table with where each report is; when any
+    failed, exits with status 1 after naming each failing notebook's cell, its first line and the
+    error.
 ``hri-workbench profiles``
     The profiles and the experiment sizes each one sets, as JSON.
 """
@@ -18,7 +22,8 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
-from .notebooks import NotebookError, execute, resolve_notebooks
+from .notebooks import NotebookError, execute, resolve_notebooks, up_to_date
+from .paths import reports_root
 from .profiles import PROFILE_NAMES, profile
 
 __all__ = ["main"]
@@ -34,21 +39,49 @@ def _run(args: argparse.Namespace) -> int:
     width = max(len(p.stem) for p in paths)
     print(f"running {len(paths)} notebook(s) in profile {prof.name!r}", flush=True)
     failures: list[NotebookError] = []
+    rows = []
     for path in paths:
         start = time.perf_counter()
-        try:
-            execute(path, profile=prof.name, timeout=args.timeout, out_dir=args.out)
-            status = "ok"
-        except NotebookError as exc:
-            failures.append(exc)
-            status = "failed"
-        print(f"{path.stem:<{width}}  {time.perf_counter() - start:8.1f} s  {status}", flush=True)
+        seconds: float | None = None
+        if not args.force and up_to_date(path, prof.name, args.out):
+            status = "skipped"
+        else:
+            try:
+                execute(
+                    path, profile=prof.name, timeout=args.timeout, out_dir=args.out, progress=True
+                )
+                status = "ok"
+            except NotebookError as exc:
+                failures.append(exc)
+                status = "failed"
+            seconds = time.perf_counter() - start
+        shown = "-" if seconds is None else f"{seconds:.1f}"
+        print(f"{path.stem:<{width}}  {shown:>8} s  {status}", flush=True)
+        rows.append((path.stem, seconds, status))
+    _summary(rows, args.out, width)
     if failures:
         print(f"\n{len(failures)} of {len(paths)} notebook(s) failed:", file=sys.stderr)
         for exc in failures:
             print(f"  {exc}", file=sys.stderr)
         return 1
     return 0
+
+
+def _summary(rows, out_dir, width: int) -> None:
+    """The table printed after a run: notebook, seconds, status, where its report is."""
+    root = Path(out_dir).resolve() if out_dir is not None else reports_root()
+    try:
+        root = root.relative_to(Path.cwd())
+    except ValueError:
+        pass
+    print(f"\n{'notebook':<{width}}  {'seconds':>8}  {'status':<8} report")
+    for name, seconds, status in rows:
+        shown = "-" if seconds is None else f"{seconds:.1f}"
+        note = "  (up to date; --force reruns it)" if status == "skipped" else ""
+        print(f"{name:<{width}}  {shown:>8}  {status:<8} {root / name / (name + '.html')}{note}")
+    ran = [s for _, s, _ in rows if s is not None]
+    if ran:
+        print(f"{'total':<{width}}  {sum(ran):8.1f}")
 
 
 def _profiles(args: argparse.Namespace) -> int:
@@ -78,7 +111,12 @@ def _parser() -> argparse.ArgumentParser:
         "--timeout",
         type=int,
         default=None,
-        help="seconds one cell may run (default: the profile's notebook timeout)",
+        help="seconds a whole notebook may run (default: 300 in ci, no deadline in class and full)",
+    )
+    run.add_argument(
+        "--force",
+        action="store_true",
+        help="rerun notebooks whose report is already up to date (default: skip them)",
     )
     run.add_argument("--out", type=Path, default=None, help="reports root (default: reports/)")
     run.add_argument(

@@ -13,20 +13,29 @@ reads:
 
 When a cell fails, the notebook executed so far is still written (with the error in its outputs)
 and :class:`NotebookError` names the notebook, the cell, its first line and the error.
+
+With ``progress=True`` a bar shows the code cells done, the time elapsed and the heading of the
+section running. The executed notebook's metadata (``hri_workbench``) records the profile,
+whether it ran through, and fingerprints of the notebook and of the package's source, so that
+:func:`up_to_date` can tell a finished report from one that a rerun must redo.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
+import re
 import time
 from dataclasses import dataclass
+from functools import cache
 from pathlib import Path
 
 import nbformat
 from nbclient import NotebookClient
 from nbclient.exceptions import CellExecutionError, CellTimeoutError, DeadKernelError
 from nbconvert import HTMLExporter
+from tqdm.auto import tqdm
 
 from .io import write_atomic
 from .paths import notebooks_root, reports_root
@@ -37,8 +46,10 @@ __all__ = [
     "NotebookError",
     "execute",
     "find_notebooks",
+    "fingerprint",
     "resolve_notebooks",
     "stored_outputs",
+    "up_to_date",
 ]
 
 
@@ -151,6 +162,95 @@ def resolve_notebooks(names: list[str], root: str | os.PathLike | None = None) -
     return chosen
 
 
+@cache
+def _package_sha256() -> str:
+    """Fingerprint of the package's Python source (once per process)."""
+    digest = hashlib.sha256()
+    package = Path(__file__).resolve().parent
+    for source in sorted(package.rglob("*.py")):
+        digest.update(str(source.relative_to(package)).encode())
+        digest.update(source.read_bytes())
+    return digest.hexdigest()
+
+
+def fingerprint(path: str | os.PathLike, profile: str) -> dict[str, str]:
+    """What a report of ``path`` depends on: the profile, the notebook and the package source.
+
+    Returns
+    -------
+    dict
+        ``profile``, ``notebook_sha256`` (the notebook file) and ``package_sha256`` (every
+        ``.py`` file of ``hri_workbench``).
+    """
+    return {
+        "profile": profile,
+        "notebook_sha256": hashlib.sha256(Path(path).read_bytes()).hexdigest(),
+        "package_sha256": _package_sha256(),
+    }
+
+
+def _report_path(path: Path, out_dir) -> Path:
+    root = Path(out_dir).resolve() if out_dir is not None else reports_root()
+    return root / path.stem / f"{path.stem}.ipynb"
+
+
+def up_to_date(
+    path: str | os.PathLike, profile: str | None = None, out_dir: str | os.PathLike | None = None
+) -> bool:
+    """Whether ``reports/<notebook>/`` already holds a finished run of this notebook.
+
+    True when the executed notebook there ran through (``ok``) in the same profile, from the same
+    notebook file and the same package source (:func:`fingerprint`); a rerun of the main job
+    skips such notebooks unless asked to redo them.
+    """
+    path = Path(path)
+    report = _report_path(path, out_dir)
+    if not report.is_file():
+        return False
+    try:
+        meta = json.loads(report.read_text(encoding="utf-8"))["metadata"]["hri_workbench"]
+    except (json.JSONDecodeError, KeyError, TypeError):
+        return False
+    wanted = fingerprint(path, get_profile(profile).name)
+    return meta.get("ok") is True and all(meta.get(k) == v for k, v in wanted.items())
+
+
+_HEADING = re.compile(r"^#{1,6}\s+(.+?)\s*#*\s*$", re.MULTILINE)
+
+
+def _sections(nb) -> list[str]:
+    """For each cell, the last markdown heading at or before it (``""`` before the first)."""
+    current, out = "", []
+    for cell in nb.cells:
+        if cell.get("cell_type") == "markdown":
+            headings = _HEADING.findall(cell.get("source", ""))
+            if headings:
+                current = headings[-1].replace("*", "").replace("`", "")
+        out.append(current)
+    return out
+
+
+class _CellProgress:
+    """A bar over a notebook's code cells: cells done / total, elapsed, the section running."""
+
+    def __init__(self, nb, name: str, enabled: bool):
+        self.sections = _sections(nb)
+        total = sum(c.get("cell_type") == "code" for c in nb.cells)
+        self.bar = tqdm(total=total, desc=name, unit="cell", disable=not enabled, leave=True)
+
+    def start(self, cell, cell_index: int) -> None:
+        section = self.sections[cell_index]
+        self.bar.set_postfix_str(section[:60], refresh=True)
+
+    def done(self, cell, cell_index: int, execute_reply=None) -> None:
+        self.bar.update(1)
+
+    def close(self, ok: bool) -> None:
+        if ok:
+            self.bar.set_postfix_str("done", refresh=False)
+        self.bar.close()
+
+
 def _failing_cell(nb) -> tuple[int | None, str, str]:
     for i, cell in enumerate(nb.cells):
         if cell.get("cell_type") != "code":
@@ -169,6 +269,7 @@ def execute(
     out_dir: str | os.PathLike | None = None,
     *,
     kernel_name: str = "python3",
+    progress: bool = False,
 ) -> ExecutionResult:
     """Execute a notebook headlessly in a fresh kernel and write it, executed, with an HTML copy.
 
@@ -180,12 +281,15 @@ def execute(
         ``ci``, ``class`` or ``full``; default: the active profile (``HRI_PROFILE``).
     timeout : int, optional
         Seconds the whole notebook may run, kernel start included; default: the profile's
-        ``notebook_timeout``. Each cell is given what is left of it.
+        ``notebook_timeout`` (None, no deadline, for ``class`` and ``full``). Each cell is given
+        what is left of it.
     out_dir : path-like, optional
         Reports root; the files go to ``<out_dir>/<notebook>/``. Default:
         :func:`hri_workbench.paths.reports_root`.
     kernel_name : str
         Jupyter kernel to start.
+    progress : bool, default False
+        Show a bar over the code cells (done / total, elapsed, the section running).
 
     Returns
     -------
@@ -208,23 +312,56 @@ def execute(
     root = Path(out_dir).resolve() if out_dir is not None else reports_root()
     target = root / name
     target.mkdir(parents=True, exist_ok=True)
-
     try:
         nb = nbformat.read(path, as_version=4)
     except Exception as exc:  # nbformat raises several kinds for a broken file
         raise NotebookError(name, None, "", f"cannot read {path}: {exc}") from exc
 
+    start = time.perf_counter()
+    failure = _run_cells(nb, path, prof.name, root, timeout, kernel_name, progress)
+    seconds = time.perf_counter() - start
+
+    nb.metadata.setdefault("hri_workbench", {})
+    nb.metadata["hri_workbench"].update(
+        fingerprint(path, prof.name), seconds=round(seconds, 2), ok=failure is None
+    )
+    ipynb = write_atomic(target / f"{name}.ipynb", lambda tmp: nbformat.write(nb, str(tmp)))
+    html = write_atomic(
+        target / f"{name}.html", lambda tmp: tmp.write_text(_to_html(nb), encoding="utf-8")
+    )
+    if failure is not None:
+        raise failure
+    return ExecutionResult(
+        notebook=name, profile=prof.name, seconds=seconds, ipynb=ipynb, html=html
+    )
+
+
+def _kernel_env(profile: str, name: str, root: Path) -> dict[str, str]:
+    """The kernel's environment: ours, with what the package reads (module docstring)."""
     env = dict(os.environ)
     env.update(
-        HRI_PROFILE=prof.name,
+        HRI_PROFILE=profile,
         HRI_NOTEBOOK=name,
         HRI_REPORTS_DIR=str(root),
         HRI_HEADLESS="1",
         MPLBACKEND="module://matplotlib_inline.backend_inline",
         PYDEVD_DISABLE_FILE_VALIDATION="1",
     )
+    return env
+
+
+def _run_cells(
+    nb, path: Path, profile: str, root: Path, timeout, kernel_name: str, progress: bool
+) -> NotebookError | None:
+    """Execute ``nb``'s cells in place; the failure, named, or None when every cell ran."""
+    name = path.stem
     started: list[int] = []  # index of each cell as it starts, to name the one a timeout stops
-    deadline = time.monotonic() + timeout
+    bar = _CellProgress(nb, name, progress)
+    deadline = time.monotonic() + timeout if timeout is not None else None
+
+    def on_start(cell, cell_index):
+        started.append(cell_index)
+        bar.start(cell, cell_index)
 
     def time_left(cell) -> int:
         return max(1, round(deadline - time.monotonic()))
@@ -232,18 +369,21 @@ def execute(
     client = NotebookClient(
         nb,
         timeout=timeout,
-        timeout_func=time_left,
+        timeout_func=(lambda cell: max(1, round(deadline - time.monotonic())))
+        if deadline
+        else None,
         kernel_name=kernel_name,
         resources={"metadata": {"path": str(path.parent.resolve())}},
-        on_cell_start=lambda cell, cell_index: started.append(cell_index),
+        on_cell_start=on_start,
+        on_cell_executed=bar.done,
     )
-    failure: NotebookError | None = None
-    start = time.perf_counter()
     # The kernel process's own stderr (start-up warnings, a crash's last words; not the cells'
     # output, which goes to the notebook) is kept beside the report.
-    kernel_log = target / f"{name}.kernel.log"
+    kernel_log = root / name / f"{name}.kernel.log"
+    failure = None
     try:
         with open(kernel_log, "w", encoding="utf-8") as log:
+            env = _kernel_env(profile, name, root)
             client.execute(env=env, cwd=str(path.parent.resolve()), stderr=log)
     except CellTimeoutError:
         index = started[-1] if started else None
@@ -257,21 +397,8 @@ def execute(
         failure = NotebookError(name, None, "", f"DeadKernelError: {exc} (see {kernel_log})")
     except Exception as exc:  # the kernel did not start, or the client broke: no cell to blame
         failure = NotebookError(name, None, "", f"{type(exc).__name__}: {exc} (see {kernel_log})")
-    seconds = time.perf_counter() - start
-
-    nb.metadata.setdefault("hri_workbench", {})
-    nb.metadata["hri_workbench"].update(
-        profile=prof.name, seconds=round(seconds, 2), ok=failure is None
-    )
-    ipynb = write_atomic(target / f"{name}.ipynb", lambda tmp: nbformat.write(nb, str(tmp)))
-    html = write_atomic(
-        target / f"{name}.html", lambda tmp: tmp.write_text(_to_html(nb), encoding="utf-8")
-    )
-    if failure is not None:
-        raise failure
-    return ExecutionResult(
-        notebook=name, profile=prof.name, seconds=seconds, ipynb=ipynb, html=html
-    )
+    bar.close(ok=failure is None)
+    return failure
 
 
 def _to_html(nb) -> str:

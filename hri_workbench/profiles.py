@@ -57,9 +57,10 @@ _DESCRIPTIONS = {
     "class": "results that show the thesis's trends: each notebook in under 15 minutes on 2 cores",
     "full": "the thesis's own sizes: hours, meant for a GPU or a Dask cluster",
 }
-# Seconds one notebook may run headlessly before the runner gives up on it (DESIGN §3 budgets,
-# with headroom for a slow machine).
-_NOTEBOOK_TIMEOUTS = {"ci": 300, "class": 1800, "full": 24 * 3600}
+# Seconds one notebook may run headlessly before the runner gives up on it. CI holds `ci` to its
+# budget (DESIGN §3, with headroom for a slow machine); `class` and `full` run without a deadline:
+# on a user's busy laptop a deadline only turns a slow run into a lost one (`--timeout` sets one).
+_NOTEBOOK_TIMEOUTS = {"ci": 300, "class": None, "full": None}
 
 _SECTIONS: dict[str, dict[str, Any]] = {}
 
@@ -113,13 +114,14 @@ class Profile:
         ``"ci"``, ``"class"`` or ``"full"``.
     description : str
         What the profile is for.
-    notebook_timeout : int
-        Seconds a notebook may run headlessly (:func:`hri_workbench.notebooks.execute`).
+    notebook_timeout : int or None
+        Seconds a notebook may run headlessly (:func:`hri_workbench.notebooks.execute`); None: no
+        deadline.
     """
 
     name: str
     description: str
-    notebook_timeout: int
+    notebook_timeout: int | None
 
     def __getattr__(self, section: str) -> Any:
         if section.startswith("_"):

@@ -11,10 +11,13 @@ from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook
 from hri_workbench import cli
 from hri_workbench.notebooks import (
     NotebookError,
+    _sections,
     execute,
     find_notebooks,
+    fingerprint,
     resolve_notebooks,
     stored_outputs,
+    up_to_date,
 )
 from hri_workbench.paths import notebooks_root
 
@@ -117,15 +120,75 @@ def test_cli_run_prints_a_line_per_notebook_and_fails_naming_the_cell(tmp_path, 
     status = cli.main(["run", str(good), str(bad), "--profile", "ci", "--out", str(tmp_path / "r")])
     out, err = capsys.readouterr()
     assert status == 1
-    lines = [line.split() for line in out.splitlines()[1:]]
+    ended, summary = out.split("\n\n")
+    lines = [line.split() for line in ended.splitlines()[1:]]
     assert [(w[0], w[-1]) for w in lines] == [("good", "ok"), ("bad", "failed")]
     assert "bad: cell 1 ('1 / 0') failed: ZeroDivisionError: division by zero" in err
+    # the summary names each notebook's status and report
+    rows = [line.split() for line in summary.splitlines()[1:3]]
+    assert [(r[0], r[2]) for r in rows] == [("good", "ok"), ("bad", "failed")]
+    assert rows[0][3].endswith("good/good.html") and rows[1][3].endswith("bad/bad.html")
+    assert "good" in err and "cell" in err  # the progress bars (stderr)
 
 
 def test_cli_run_succeeds_when_all_pass(tmp_path, capsys):
     good = _write(tmp_path / "good.ipynb", "print('fine')")
     assert cli.main(["run", str(good), "--profile", "ci", "--out", str(tmp_path / "r")]) == 0
-    assert capsys.readouterr().out.rstrip().endswith("ok")
+    assert capsys.readouterr().out.splitlines()[1].split()[-1] == "ok"
+
+
+def test_a_rerun_skips_finished_notebooks_unless_forced_or_changed(tmp_path, capsys):
+    good = _write(tmp_path / "good.ipynb", "print('fine')")
+    args = ["run", str(good), "--profile", "ci", "--out", str(tmp_path / "r")]
+
+    def status_of_run(*extra):
+        assert cli.main(args + list(extra)) == 0
+        return capsys.readouterr().out.splitlines()[1].split()[-1]
+
+    assert not up_to_date(good, "ci", tmp_path / "r")
+    assert status_of_run() == "ok"
+    assert up_to_date(good, "ci", tmp_path / "r")
+    assert not up_to_date(good, "class", tmp_path / "r")  # another profile is another run
+    assert status_of_run() == "skipped"
+    assert status_of_run("--force") == "ok"
+    _write(good, "print('changed')")  # an edited notebook is run again
+    assert not up_to_date(good, "ci", tmp_path / "r")
+    assert status_of_run() == "ok"
+
+
+def test_a_failed_run_is_never_up_to_date(tmp_path):
+    bad = _write(tmp_path / "bad.ipynb", "1 / 0")
+    with pytest.raises(NotebookError):
+        execute(bad, profile="ci", out_dir=tmp_path / "r")
+    assert not up_to_date(bad, "ci", tmp_path / "r")
+
+
+def test_the_report_records_what_it_was_made_from(tmp_path):
+    good = _write(tmp_path / "good.ipynb", "1")
+    result = execute(good, profile="ci", out_dir=tmp_path / "r")
+    meta = nbformat.read(str(result.ipynb), as_version=4).metadata["hri_workbench"]
+    assert meta["ok"] is True and meta["profile"] == "ci"
+    assert meta == {**meta, **fingerprint(good, "ci")}
+    assert len(meta["package_sha256"]) == 64
+
+
+def test_progress_follows_the_section_headings():
+    nb = new_notebook(
+        cells=[
+            new_code_cell("1"),
+            new_markdown_cell("# Chapter\nintro\n## 3.2 The *reward*"),
+            new_code_cell("2"),
+            new_markdown_cell("no heading here"),
+            new_code_cell("3"),
+        ]
+    )
+    assert _sections(nb) == [
+        "",
+        "3.2 The reward",
+        "3.2 The reward",
+        "3.2 The reward",
+        "3.2 The reward",
+    ]
 
 
 def test_cli_refuses_unknown_names(tmp_path, capsys):

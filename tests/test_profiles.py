@@ -37,7 +37,9 @@ def test_sizes_grow_from_ci_to_full():
     ci, cl, full = (hw.profile(n).intro for n in ("ci", "class", "full"))
     assert ci.n_test_samples <= cl.n_test_samples <= full.n_test_samples
     assert ci.coverage_trials <= cl.coverage_trials <= full.coverage_trials
-    assert hw.profile("ci").notebook_timeout < hw.profile("full").notebook_timeout
+    # ci keeps CI to its budget; a user's class or full run has no deadline to lose its work to
+    assert hw.profile("ci").notebook_timeout == 300
+    assert hw.profile("class").notebook_timeout is None is hw.profile("full").notebook_timeout
 
 
 def test_unknown_section_lists_the_known_ones():

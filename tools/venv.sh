@@ -17,16 +17,22 @@ proj_sum=$(sha256sum pyproject.toml | cut -d' ' -f1)
 if [ -x "$VENV/bin/python" ] && [ "$(cat "$VENV/.lock.sha256" 2>/dev/null)" = "$lock_sum" ]; then
   echo "$VENV matches environment.lock"
 else
-  echo "building $VENV from environment.lock with $("$PYTHON" --version)"
+  started=$SECONDS
+  count=$(grep -cE '^[A-Za-z0-9_.-]+==' environment.lock)
+  echo "building $VENV from environment.lock with $("$PYTHON" --version) (once; later runs reuse it)"
   rm -rf "$VENV"
+  echo "  creating the virtual environment"
   "$PYTHON" -m venv "$VENV"
   pip_quiet install --quiet "$(grep -E '^pip==' environment.lock)"
+  echo "  installing the $count pinned packages (torch, jupyterlab, ...: 1 to 4 minutes)"
   pip_quiet install --quiet --requirement environment.lock
   rm -f "$VENV/.project.sha256"
   echo "$lock_sum" > "$VENV/.lock.sha256"
+  echo "  done in $((SECONDS - started)) s"
 fi
 
 if [ "$(cat "$VENV/.project.sha256" 2>/dev/null)" != "$proj_sum" ]; then
+  echo "  installing hri_workbench itself (editable)"
   # setuptools' editable build is chatty; its log is shown only when it fails
   if ! "$VENV/bin/python" -m pip install --quiet --no-deps --no-build-isolation --editable . \
       > "$VENV/.editable.log" 2>&1; then
