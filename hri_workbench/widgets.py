@@ -18,6 +18,13 @@ Any other value of ``HRI_HEADLESS`` leaves the decision to rules 2 and 3. A note
 another headless tool (plain ``jupyter nbconvert --execute``) without ``HRI_HEADLESS=1`` gets real
 widgets, whose static snapshot shows the controls but not the figure: set ``HRI_HEADLESS=1`` there.
 
+One draw at a time
+------------------
+ipykernel 7 may handle widget messages on subshell threads, so two moves of a slider could run
+the function twice at once, and two pyplot draws at once leave a half-drawn figure. The panel
+built by :func:`interact` runs its function one call at a time: a move that arrives while a draw
+runs is folded into a single redraw with the controls' latest values, once the draw ends.
+
 Controls
 --------
 ``slider(min, max, value=..., step=...)`` (an integer slider when all of its numbers are
@@ -31,6 +38,7 @@ from __future__ import annotations
 
 import numbers
 import os
+import threading
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -152,6 +160,38 @@ def _as_widget(name: str, control: Any):
     return w.fixed(control)
 
 
+class _SerialInteractive(w.interactive):
+    """``ipywidgets.interactive`` whose updates never overlap; the latest values win."""
+
+    def __init__(self, *args, **kwargs):
+        self._guard = threading.Lock()  # protects the two flags below
+        self._running = False
+        self._again = False
+        super().__init__(*args, **kwargs)
+
+    def update(self, *args):
+        """Redraw with the controls' current values.
+
+        While a redraw runs, a call only asks for one more redraw after it, with the values of
+        that moment.
+        """
+        with self._guard:
+            if self._running:
+                self._again = True
+                return
+            self._running = True
+        try:
+            while True:
+                super().update(*args)  # reads the controls' values as they are now
+                with self._guard:
+                    if not self._again:
+                        return
+                    self._again = False
+        finally:
+            with self._guard:
+                self._running = False
+
+
 def interact(fn: Callable | None = None, /, **controls: Any):
     """Show ``fn`` with a control per keyword argument, or call it once when headless.
 
@@ -182,6 +222,6 @@ def interact(fn: Callable | None = None, /, **controls: Any):
         except AttributeError:  # builtins and bound methods take no attributes
             pass
         return fn
-    panel = w.interactive(fn, **{name: _as_widget(name, c) for name, c in controls.items()})
+    panel = _SerialInteractive(fn, **{name: _as_widget(name, c) for name, c in controls.items()})
     display(panel)
     return fn

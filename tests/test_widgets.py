@@ -92,3 +92,30 @@ def test_interact_needs_a_callable(monkeypatch):
     monkeypatch.setenv("HRI_HEADLESS", "1")
     with pytest.raises(TypeError, match="callable"):
         hw.widgets.interact(42)
+
+
+def test_overlapping_moves_draw_one_at_a_time_and_the_latest_value_wins():
+    import threading
+
+    import ipywidgets as w
+
+    slider = w.IntSlider(value=0, min=0, max=10)
+    running, seen, overlapped = [0], [], []
+
+    def draw(k):
+        running[0] += 1
+        overlapped.append(running[0] > 1)
+        seen.append(k)
+        if k == 1:  # while the first move draws, two more arrive on other threads
+            for v in (2, 3):
+                t = threading.Thread(target=setattr, args=(slider, "value", v))
+                t.start()
+                t.join()
+        running[0] -= 1
+
+    widgets._SerialInteractive(draw, k=slider)  # draws once with the initial value
+    slider.value = 1
+    assert seen == [0, 1, 3]  # 2 was superseded before it could be drawn
+    assert not any(overlapped)
+    slider.value = 4
+    assert seen[-1] == 4
