@@ -20,10 +20,14 @@ widgets, whose static snapshot shows the controls but not the figure: set ``HRI_
 
 One draw at a time
 ------------------
-ipykernel 7 may handle widget messages on subshell threads, so two moves of a slider could run
-the function twice at once, and two pyplot draws at once leave a half-drawn figure. The panel
-built by :func:`interact` runs its function one call at a time: a move that arrives while a draw
-runs is folded into a single redraw with the controls' latest values, once the draw ends.
+ipykernel 7 handles messages on subshell threads: a slider's move may run the function on one
+thread while JupyterLab's own requests on another make matplotlib-inline flush every open pyplot
+figure (its ``post_execute`` hook). That flush drew the figure the function was still building,
+at the same time as the function's own ``plt.show()``, and the widget kept a half-drawn figure
+(seen in the browser: tick labels only). So the panel built by :func:`interact` runs its function
+one call at a time, holding a process-wide lock that matplotlib-inline's flush hook is made to
+take too; a move that arrives while a draw runs is folded into a single redraw with the
+controls' latest values, once the draw ends.
 
 Controls
 --------
@@ -36,6 +40,7 @@ This is the only module of the package that imports IPython or ipywidgets (DESIG
 
 from __future__ import annotations
 
+import functools
 import numbers
 import os
 import threading
@@ -160,6 +165,33 @@ def _as_widget(name: str, control: Any):
     return w.fixed(control)
 
 
+# held while a panel's function draws, and by matplotlib-inline's flush (_guard_inline_flush)
+_PYPLOT = threading.RLock()
+
+
+def _guard_inline_flush() -> None:
+    """Make the kernel's matplotlib-inline ``post_execute`` flush take :data:`_PYPLOT`.
+
+    Done on every redraw (a scan of a short list), since the hook is registered only once pyplot
+    is imported, which may come after the panel is built.
+    """
+    shell = get_ipython()
+    if shell is None:
+        return
+    for hook in list(shell.events.callbacks.get("post_execute", [])):
+        if getattr(hook, "__name__", "") != "flush_figures" or hasattr(hook, "hri_guarded"):
+            continue
+
+        @functools.wraps(hook)
+        def guarded(hook=hook):
+            with _PYPLOT:
+                return hook()
+
+        guarded.hri_guarded = True
+        shell.events.unregister("post_execute", hook)
+        shell.events.register("post_execute", guarded)
+
+
 class _SerialInteractive(w.interactive):
     """``ipywidgets.interactive`` whose updates never overlap; the latest values win."""
 
@@ -182,7 +214,9 @@ class _SerialInteractive(w.interactive):
             self._running = True
         try:
             while True:
-                super().update(*args)  # reads the controls' values as they are now
+                _guard_inline_flush()
+                with _PYPLOT:
+                    super().update(*args)  # reads the controls' values as they are now
                 with self._guard:
                     if not self._again:
                         return
