@@ -24,9 +24,11 @@ reproduce: venv
 test: venv lint
 	HRI_PROFILE=ci $(BIN)/python -m pytest
 
+## lint: ruff (code and notebooks, CONTRIBUTING.md), notebooks committed without outputs
 lint: venv
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
+	$(BIN)/hri-workbench check-notebooks
 
 ## bench: performance figures (rates and ratios), not part of the tests
 bench: venv

@@ -11,6 +11,9 @@
     error.
 ``hri-workbench profiles``
     The profiles and the experiment sizes each one sets, as JSON.
+``hri-workbench check-notebooks [PATH ...]``
+    Fail (status 1), naming them, when notebooks hold stored outputs (default: every notebook
+    under ``notebooks/``); ``make lint`` and the pre-commit hook run it.
 """
 
 from __future__ import annotations
@@ -22,7 +25,14 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
-from .notebooks import NotebookError, execute, resolve_notebooks, up_to_date
+from .notebooks import (
+    NotebookError,
+    execute,
+    find_notebooks,
+    resolve_notebooks,
+    stored_outputs,
+    up_to_date,
+)
 from .paths import reports_root
 from .profiles import PROFILE_NAMES, profile
 
@@ -90,6 +100,22 @@ def _profiles(args: argparse.Namespace) -> int:
     return 0
 
 
+def _check_notebooks(args: argparse.Namespace) -> int:
+    paths = args.paths or find_notebooks()
+    dirty = {}
+    for path in paths:
+        try:
+            cells = stored_outputs(path)
+        except (OSError, ValueError) as exc:
+            print(f"hri-workbench check-notebooks: {exc}", file=sys.stderr)
+            return 2
+        if cells:
+            dirty[path] = cells
+    for path, cells in dirty.items():
+        print(f"{path}: stored outputs in code cells {cells}; clear them before committing")
+    return 1 if dirty else 0
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="hri-workbench", description=__doc__.split("\n\n")[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -130,6 +156,10 @@ def _parser() -> argparse.ArgumentParser:
     profiles = sub.add_parser("profiles", help="show the profiles and their experiment sizes")
     profiles.add_argument("name", nargs="?", choices=PROFILE_NAMES)
     profiles.set_defaults(func=_profiles)
+
+    check = sub.add_parser("check-notebooks", help="fail on notebooks with stored outputs")
+    check.add_argument("paths", nargs="*", type=Path, help="notebooks (default: notebooks/)")
+    check.set_defaults(func=_check_notebooks)
     return parser
 
 

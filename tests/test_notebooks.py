@@ -212,3 +212,13 @@ def test_names_resolve_by_stem_prefix_and_path(tmp_path):
         resolve_notebooks(["01"], tmp_path)
     with pytest.raises(ValueError, match="cannot be combined"):
         resolve_notebooks(["all", "01_alpha"], tmp_path)
+
+
+def test_check_notebooks_names_the_ones_with_outputs(tmp_path, capsys):
+    clean = _write(tmp_path / "clean.ipynb", "1")
+    dirty = new_notebook(cells=[new_code_cell("1"), new_code_cell("2")])
+    dirty.cells[1].outputs = [nbformat.v4.new_output("stream", text="2")]
+    nbformat.write(dirty, str(tmp_path / "dirty.ipynb"))
+    assert cli.main(["check-notebooks", str(clean)]) == 0
+    assert cli.main(["check-notebooks", str(clean), str(tmp_path / "dirty.ipynb")]) == 1
+    assert "dirty.ipynb: stored outputs in code cells [1]" in capsys.readouterr().out
