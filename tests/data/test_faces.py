@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
+import torch
 
 import hri_workbench as hw
 from hri_workbench.data import cache
@@ -14,10 +17,8 @@ NOSE, LEFT_EYE, RIGHT_EYE, LEFT_MOUTH, RIGHT_MOUTH = 2, 0, 1, 3, 4
 
 
 @pytest.fixture(scope="module")
-def small():
-    return faces.render_heads(
-        120, n_identities=6, seed=1, n_workers=1, progress=False, use_cache=False, clutter=True
-    )
+def small(render_tiny_heads):
+    return render_tiny_heads(120, image_size=64, seed=1, clutter=True)
 
 
 def test_increasing_yaw_moves_the_nose_to_the_image_right():
@@ -72,8 +73,6 @@ def test_mirroring_twice_is_the_identity(small):
 
 
 def test_mirroring_works_on_torch_targets_as_on_numpy():
-    import torch
-
     pose = np.array([[10.0, 20.0, 5.0]], dtype=np.float32)
     assert np.array_equal(
         faces.pose_mirror_targets(torch.from_numpy(pose)).numpy(), faces.mirror_pose(pose)
@@ -102,6 +101,48 @@ def test_identity_split_is_disjoint_and_complete(small):
         faces.identity_split(small, (0.5, 0.2))
     with pytest.raises(ValueError, match="cannot fill"):
         faces.identity_split(small[small.identity == 0], (0.5, 0.5))
+
+
+def test_identity_folds_are_disjoint_and_cover_everyone(small):
+    people = np.unique(small.identity)
+    for n_folds in (2, len(people), 4):
+        folds = faces.identity_folds(small, n_folds, seed=3)
+        assert len(folds) == n_folds and all(len(f) for f in folds)
+        dealt = np.concatenate(folds)
+        assert sorted(dealt) == sorted(people) and len(set(dealt)) == len(dealt)
+        sizes = [len(f) for f in folds]
+        assert max(sizes) - min(sizes) <= 1
+    again = faces.identity_folds(small, 4, seed=3)
+    assert all(np.array_equal(a, b) for a, b in zip(folds, again, strict=True))
+    with pytest.raises(ValueError, match="cannot fill"):
+        faces.identity_folds(small, len(people) + 1)
+    with pytest.raises(ValueError, match="n_folds"):
+        faces.identity_folds(small, 1)
+
+
+def test_identity_folds_deal_the_same_people_as_before():
+    # pinned: chapters 4 and 5 (and their reports) rely on these very folds
+    data = SimpleNamespace(identity=np.repeat(np.arange(10), 3))
+    folds = faces.identity_folds(data, 3, seed=0)
+    assert [f.tolist() for f in folds] == [[2, 4, 6, 7], [3, 5, 9], [0, 1, 8]]
+    train, val, test = faces.fold_indices(data.identity, folds[0], seed=5)
+    assert (train[:6].tolist(), val.tolist()) == ([0, 1, 2, 9, 10, 11], [3, 4, 5])
+    assert test.tolist() == [6, 7, 8, 12, 13, 14, 18, 19, 20, 21, 22, 23]
+
+
+def test_fold_indices_split_the_other_people_into_training_and_validation(small):
+    test_people = faces.identity_folds(small, 3, seed=0)[0]
+    train, val, test = faces.fold_indices(small.identity, test_people, seed=1)
+    assert sorted(np.concatenate([train, val, test])) == list(range(len(small)))
+    ids = [set(small.identity[rows]) for rows in (train, val, test)]
+    assert not (ids[0] & ids[1] or ids[0] & ids[2] or ids[1] & ids[2])
+    assert ids[2] == set(test_people)
+    others = len(ids[0]) + len(ids[1])
+    assert len(ids[1]) == max(1, round(0.2 * others))  # §4.5: 20 % of the training set
+    _, val_half, _ = faces.fold_indices(small.identity, test_people, seed=1, val_fraction=0.5)
+    assert len(set(small.identity[val_half])) == round(0.5 * others)
+    with pytest.raises(ValueError, match="val_fraction"):
+        faces.fold_indices(small.identity, test_people, seed=1, val_fraction=1.0)
 
 
 def test_same_images_for_any_number_of_workers():
@@ -157,9 +198,7 @@ def test_a_corrupted_cache_file_is_reported_and_regenerated():
     (path,) = [
         p
         for p in (hw.paths.cache_root() / "heads").glob("*.npz")
-        if faces_dataset.RENDERER_VERSION
-        and "heads-" in p.name
-        and cache.cache_key(_params(30, **kw)) in p.name
+        if "heads-" in p.name and cache.cache_key(_params(30, **kw)) in p.name
     ]
     path.write_bytes(path.read_bytes()[:1000])
     with pytest.warns(cache.CacheWarning, match=f"{path.name}.*regenerating"):
@@ -199,10 +238,8 @@ def test_bad_arguments_are_named(kw, message):
         faces.render_heads(10, progress=False, **kw)
 
 
-def test_crop_faces_maps_labels_with_the_pixels():
-    data = hw.data.faces.render_heads(
-        12, n_identities=3, image_size=96, seed=2, n_workers=1, progress=False, use_cache=False
-    )
+def test_crop_faces_maps_labels_with_the_pixels(render_tiny_heads):
+    data = render_tiny_heads(12, n_identities=3, image_size=96, seed=2)
     crops = hw.data.faces.crop_faces(data, size=48, margin=0.2)
     assert crops.images.shape == (12, 48, 48, 3) and crops.images.dtype == np.uint8
     # the face box fills the crop: centred, its larger side 1 / (1 + 2 · 0.2) of the crop
@@ -218,3 +255,5 @@ def test_crop_faces_maps_labels_with_the_pixels():
     np.testing.assert_array_equal(crops.pose, data.pose)
     with pytest.raises(ValueError, match="size"):
         hw.data.faces.crop_faces(data, size=1)
+    with pytest.raises(ValueError, match="margin"):
+        hw.data.faces.crop_faces(data, margin=-0.1)

@@ -2,16 +2,17 @@
 
 >>> data = hw.data.faces.render_heads(2000, pose="biwi")          # doctest: +SKIP
 >>> train, val, test = hw.data.faces.identity_split(data)         # doctest: +SKIP
+>>> folds = hw.data.faces.identity_folds(data, 8)                 # doctest: +SKIP
 
 See :mod:`.poses` for the label convention and the samplers, :mod:`.head` for the head model,
-:mod:`.renderer` for the camera and the labels' computation.
+:mod:`.renderer` for the camera and the labels' computation, :mod:`.splits` for the
+identity-disjoint splits and folds.
 """
 
 from .dataset import (
     RENDERER_VERSION,
     HeadPoseData,
     crop_faces,
-    identity_split,
     landmark_mirror_targets,
     mirror_landmarks,
     mirror_pose,
@@ -22,6 +23,7 @@ from .dataset import (
 from .head import LANDMARK_NAMES, MIRROR_ORDER, sample_identities
 from .plotting import gallery, show_head
 from .poses import POSE_KINDS, RANGES, rotation_matrices, sample_poses
+from .splits import fold_indices, identity_folds, identity_split
 
 __all__ = [
     "LANDMARK_NAMES",
@@ -31,7 +33,9 @@ __all__ = [
     "RENDERER_VERSION",
     "HeadPoseData",
     "crop_faces",
+    "fold_indices",
     "gallery",
+    "identity_folds",
     "identity_split",
     "landmark_mirror_targets",
     "mirror_landmarks",

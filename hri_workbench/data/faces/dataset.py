@@ -1,16 +1,22 @@
-"""Synthetic head-pose data sets (thesis §4.5), identity-disjoint splits and label mirroring."""
+"""Synthetic head-pose data sets (thesis §4.5): rendering, label mirroring and face crops.
+
+Identity-disjoint splits are in :mod:`.splits` (``identity_split`` is re-exported here).
+"""
 
 from __future__ import annotations
 
 from dataclasses import dataclass, fields
 
 import numpy as np
+from tqdm.auto import tqdm
 
 from ...profiles import n_cores
+from ...validation import check_choice, check_int, check_real
 from ..cache import cached_arrays
 from .head import LANDMARK_NAMES, MIRROR_ORDER, sample_identities
 from .poses import POSE_KINDS, sample_poses
 from .renderer import ImageParams, render_parallel, sample_backgrounds
+from .splits import identity_split  # re-exported: it lived here
 
 __all__ = [
     "RENDERER_VERSION",
@@ -75,6 +81,7 @@ class HeadPoseData:
 
     @property
     def image_size(self) -> int:
+        """Side S of the square images, in pixels."""
         return self.images.shape[1]
 
     @property
@@ -102,6 +109,7 @@ class HeadPoseData:
         )
 
     def to_arrays(self) -> dict[str, np.ndarray]:
+        """The fields by name (the arrays themselves, not copies)."""
         return {f.name: getattr(self, f.name) for f in fields(self)}
 
 
@@ -227,14 +235,10 @@ def render_heads(
     -------
     HeadPoseData
     """
-    if pose not in POSE_KINDS:
-        raise ValueError(f"pose must be one of {POSE_KINDS}, got {pose!r}")
-    if n_images < 1:
-        raise ValueError(f"n_images must be at least 1, got {n_images}")
-    if not 32 <= image_size <= 224:
-        raise ValueError(f"image_size must be in [32, 224], got {image_size}")
-    if n_identities < 1:
-        raise ValueError(f"n_identities must be at least 1, got {n_identities}")
+    check_choice(pose, "pose", POSE_KINDS)
+    check_int(n_images, "n_images", low=1)
+    check_int(image_size, "image_size", low=32, high=224)
+    check_int(n_identities, "n_identities", low=1)
     params = dict(
         version=RENDERER_VERSION,
         n_images=int(n_images),
@@ -247,8 +251,6 @@ def render_heads(
     )
 
     def build():
-        from tqdm.auto import tqdm
-
         identities = sample_identities(n_identities, seed=seed)
         draws = _draw_params(n_images, n_identities, pose, clutter, jitter, seed)
         workers = n_workers if n_workers is not None else n_cores()
@@ -296,8 +298,7 @@ def render_poses(
     poses = np.atleast_2d(np.asarray(poses, dtype=float))
     if poses.ndim != 2 or poses.shape[1] != 3:
         raise ValueError(f"poses must have shape (n, 3), got {poses.shape}")
-    if not 0 <= identity < n_identities:
-        raise ValueError(f"identity must be in [0, {n_identities}), got {identity}")
+    check_int(identity, "identity", low=0, high=n_identities - 1)
     n = len(poses)
     people = sample_identities(n_identities, seed=seed)
     colours, shapes = sample_backgrounds(n, np.random.default_rng(seed), clutter)
@@ -318,41 +319,10 @@ def render_poses(
     )
 
 
-def identity_split(
-    data: HeadPoseData, fractions=(0.6, 0.2, 0.2), seed: int = 0
-) -> tuple[HeadPoseData, ...]:
-    """Split by identity, so that no person appears in two parts (as the thesis insists, §4.5).
-
-    Parameters
-    ----------
-    fractions : sequence of float
-        Share of the *identities* in each part (e.g. train, validation, test); they must sum to 1.
-    seed : int
-        Which identities go where.
-    """
-    fractions = np.asarray(fractions, dtype=float)
-    if fractions.ndim != 1 or (fractions <= 0).any() or not np.isclose(fractions.sum(), 1.0):
-        raise ValueError(f"fractions must be positive and sum to 1, got {fractions.tolist()}")
-    people = np.unique(data.identity)
-    if len(people) < len(fractions):
-        raise ValueError(f"{len(people)} identities cannot fill {len(fractions)} disjoint parts")
-    people = np.random.default_rng(seed).permutation(people)
-    counts = np.maximum(1, np.round(fractions * len(people)).astype(int))
-    counts[-1] = len(people) - counts[:-1].sum()
-    if counts[-1] < 1:
-        raise ValueError(
-            f"{len(people)} identities are too few for the fractions {fractions.tolist()}"
-        )
-    bounds = np.cumsum(counts)[:-1]
-    return tuple(
-        data[np.flatnonzero(np.isin(data.identity, group))] for group in np.split(people, bounds)
-    )
-
-
 def crop_faces(data: HeadPoseData, size: int | None = None, margin: float = 0.15) -> HeadPoseData:
-    """Each image cut to a square around its face box and resized to ``size``: face crops, as
-    the face-landmark data sets of §5.4.4 (LFW and NET) are.
+    """Each image cut to a square around its face box and resized to ``size``.
 
+    These are face crops, as the face-landmark data sets of §5.4.4 (LFW and NET) are.
     The square is centred on the face box, its side max(width, height) · (1 + 2 · margin);
     parts outside the image are black. Landmarks and boxes are mapped by the same translation
     and scale; pose, visibility and identity are unchanged.
@@ -370,13 +340,12 @@ def crop_faces(data: HeadPoseData, size: int | None = None, margin: float = 0.15
     -------
     HeadPoseData
     """
+    # skimage.transform pulls in scipy.ndimage (~0.4 s): loaded here, for crops only, so that
+    # hw.data.faces stays quick to import
     from skimage.transform import resize
 
-    size = data.image_size if size is None else size
-    if isinstance(size, bool) or not isinstance(size, int | np.integer) or size < 2:
-        raise ValueError(f"size must be an integer >= 2, got {size!r}")
-    if not 0 <= margin < np.inf:
-        raise ValueError(f"margin must be a non-negative number, got {margin!r}")
+    size = check_int(data.image_size if size is None else size, "size", low=2)
+    margin = check_real(margin, "margin", low=0)
     x0, y0, x1, y1 = (data.bbox[:, i] for i in range(4))
     side = np.maximum(x1 - x0, y1 - y0) * (1 + 2 * margin)
     if not np.all(side > 0):

@@ -20,6 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ...validation import check_int
+
 __all__ = [
     "LANDMARK_NAMES",
     "MIRROR_ORDER",
@@ -123,8 +125,7 @@ _IRIS_TONES = np.array(
 
 def sample_identities(n: int, seed: int = 0) -> list[HeadIdentity]:
     """Draw ``n`` identities; the same ``seed`` gives the same people."""
-    if n < 1:
-        raise ValueError(f"n_identities must be at least 1, got {n}")
+    check_int(n, "n_identities", low=1)
     rng = np.random.default_rng(seed)
     people = []
     for i in range(n):
@@ -253,6 +254,7 @@ class HeadMesh:
 
     @property
     def n_triangles(self) -> int:
+        """The mesh's triangle count."""
         return len(self.indices) // 3
 
 

@@ -34,6 +34,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ...validation import check_choice, check_int
+
 __all__ = ["POSE_KINDS", "RANGES", "rotation_matrices", "sample_poses"]
 
 RANGES = np.array([60.0, 75.0, 20.0])  # Biwi's half-ranges of pitch, yaw, roll (§4.5)
@@ -61,10 +63,8 @@ def _rejection(n: int, rng: np.random.Generator, propose, accept) -> np.ndarray:
 
 def sample_poses(kind: str, n: int, rng: np.random.Generator) -> np.ndarray:
     """Draw ``n`` poses (pitch, yaw, roll) in degrees, shape (n, 3); see the module docstring."""
-    if kind not in POSE_KINDS:
-        raise ValueError(f"pose kind must be one of {POSE_KINDS}, got {kind!r}")
-    if n < 0:
-        raise ValueError(f"n must be non-negative, got {n}")
+    check_choice(kind, "pose kind", POSE_KINDS)
+    check_int(n, "n", low=0)
     if kind == "uniform":
         return rng.uniform(-RANGES, RANGES, size=(n, 3))
     if kind == "biwi":

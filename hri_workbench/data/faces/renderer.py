@@ -17,6 +17,7 @@ afterwards), so the scene never holds more than one head; work is split over pro
 
 from __future__ import annotations
 
+import multiprocessing as mp
 import os
 import sys
 import tempfile
@@ -25,7 +26,9 @@ from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
+from PIL import Image
 
+from ...validation import check_int
 from .head import HeadIdentity, build_mesh, face_points, landmark_points
 from .poses import rotation_matrices
 
@@ -61,6 +64,7 @@ class ImageParams:
         return len(self.identity)
 
     def take(self, idx: np.ndarray) -> ImageParams:
+        """The draws of the images ``idx``."""
         return ImageParams(
             self.identity[idx],
             self.pose[idx],
@@ -121,7 +125,11 @@ def _background(size: int, colours: np.ndarray, shapes: np.ndarray) -> np.ndarra
 
 
 def _import_pybullet():
-    """Import pybullet without the build-time line it prints on file descriptor 2."""
+    """Import pybullet without the build-time line it prints on file descriptor 2.
+
+    Imported here, not at the top, so that importing :mod:`hri_workbench.data.faces` neither
+    loads pybullet nor prints that line.
+    """
     if "pybullet" in sys.modules:
         return sys.modules["pybullet"]
     sys.stderr.flush()
@@ -149,8 +157,7 @@ class HeadRenderer:
     def __init__(self, identities: list[HeadIdentity], image_size: int = 64):
         p = _import_pybullet()
 
-        if not 16 <= image_size <= 512:
-            raise ValueError(f"image_size must be in [16, 512], got {image_size}")
+        check_int(image_size, "image_size", low=16, high=512)
         self._p = p
         self.identities = identities
         self.size = image_size
@@ -170,6 +177,7 @@ class HeadRenderer:
         self._face = {h.index: face_points(h) for h in identities}
 
     def close(self) -> None:
+        """Disconnect from pybullet and remove the palette textures (idempotent)."""
         if self.client is not None:
             self._p.disconnect(physicsClientId=self.client)
             self.client = None
@@ -184,8 +192,6 @@ class HeadRenderer:
     def _shape(self, person: HeadIdentity) -> tuple[int, int]:
         """Visual shape and texture of an identity, made once per renderer."""
         if person.index not in self._shapes:
-            from PIL import Image
-
             p, c = self._p, self.client
             mesh = build_mesh(person)
             path = os.path.join(self._tmp.name, f"palette-{person.index}.png")
@@ -300,6 +306,7 @@ class HeadRenderer:
 
 def _quaternions(rot: np.ndarray) -> np.ndarray:
     """(x, y, z, w) quaternions of rotation matrices (n, 3, 3), as pybullet wants them."""
+    # scipy.spatial takes ~0.4 s to import: loaded by the rendering workers only
     from scipy.spatial.transform import Rotation
 
     return Rotation.from_matrix(rot).as_quat()
@@ -360,8 +367,6 @@ def render_parallel(
         finally:
             renderer.close()
         return out
-    import multiprocessing as mp
-
     method = "fork" if "fork" in mp.get_all_start_methods() else "spawn"
     with ProcessPoolExecutor(
         max_workers=n_workers,
