@@ -11,8 +11,9 @@ __all__ = ["Chapter4Sizes"]
 
 @dataclass(frozen=True)
 class Chapter4Sizes:
-    """Sizes of notebook 04 (``hw.profile().inverse``); the images of Table 4.1 and the backbone
-    come from ``hw.profile().regression``.
+    """Sizes of notebook 04 (``hw.profile().inverse``).
+
+    The images of Table 4.1 and the backbone come from ``hw.profile().regression``.
 
     Attributes
     ----------

@@ -4,8 +4,9 @@ Fig. 4.2 shows deep inverse regression on a toy: a one-dimensional target y mapp
 by two affine maps. :func:`toy_data` draws such a set, :func:`em_trace` runs the EM of
 :class:`~hri_workbench.regression.gllim.GLLiM` one iteration at a time and keeps every
 intermediate state (posteriors, mixture and mapping parameters, log-likelihood), and
-:func:`plot_em_state` draws one state as the figure does: the samples coloured by their
-posteriors and the two lines y ↦ A_k y + b_k. A slider over the states steps through the EM.
+:func:`~.plots.plot_em_state` (re-exported here) draws one state as the figure does: the
+samples coloured by their posteriors and the two lines y ↦ A_k y + b_k. A slider over the
+states steps through the EM.
 """
 
 from __future__ import annotations
@@ -15,6 +16,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..regression.gllim import GLLiM
+from ..validation import check_int
+from .plots import plot_em_state
 
 __all__ = ["EMState", "em_trace", "plot_em_state", "toy_data"]
 
@@ -29,8 +32,7 @@ def toy_data(
     away from the middle, K-means in the target space (the initialisation of §4.4) splits the
     samples at the wrong place and the EM iterations have something to correct.
     """
-    if n < 4:
-        raise ValueError(f"n must be at least 4, got {n}")
+    check_int(n, "n", low=4)
     rng = np.random.default_rng(seed)
     y = rng.uniform(-1.0, 1.0, size=(n, 1))
     low = y * [[1.0, 2.0]]
@@ -63,8 +65,7 @@ def em_trace(
     and the parameters estimated from them. The last state's parameters equal those of a single
     ``GLLiM(init=..., max_iter=n_iterations)`` fit.
     """
-    if n_iterations < 1:
-        raise ValueError(f"n_iterations must be at least 1, got {n_iterations}")
+    check_int(n_iterations, "n_iterations", low=1)
     base = GLLiM(
         n_components=n_components,
         covariance_type="full",
@@ -92,28 +93,3 @@ def em_trace(
         )
         resp = model.responsibilities_
     return states
-
-
-def plot_em_state(x, y, state: EMState, ax=None):
-    """Fig. 4.2's panel: samples coloured by their posterior of component 1, the affine maps."""
-    import matplotlib.pyplot as plt
-
-    if ax is None:
-        _, ax = plt.subplots(figsize=(4, 4))
-    share = (
-        state.responsibilities[:, -1] if state.responsibilities.shape[1] > 1 else np.zeros(len(x))
-    )
-    ax.scatter(x[:, 0], x[:, 1], c=share, cmap="coolwarm", vmin=0, vmax=1, s=8)
-    owner = state.responsibilities.argmax(axis=1)
-    for k, colour in zip(
-        range(len(state.weights)), ("tab:blue", "tab:red", "tab:green"), strict=False
-    ):
-        mine = y[owner == k, 0] if np.any(owner == k) else y[:, 0]
-        grid = np.linspace(float(mine.min()), float(mine.max()), 50)[:, None]
-        line = grid @ state.A[k].T + state.b[k]  # the map over the targets the component holds
-        ax.plot(line[:, 0], line[:, 1], color=colour, lw=2, label=f"A_{k + 1} y + b_{k + 1}")
-    ax.set_xlabel("x₁")
-    ax.set_ylabel("x₂")
-    ax.set_title(f"EM iteration {state.iteration}: log-likelihood {state.log_likelihood:.3f}")
-    ax.legend(fontsize=7, loc="lower left")
-    return ax

@@ -4,13 +4,10 @@ from __future__ import annotations
 
 import itertools
 
-import matplotlib
 import numpy as np
 import pytest
 
-matplotlib.use("Agg")
-
-from hri_workbench.inverse.toy import em_trace, plot_em_state, toy_data
+from hri_workbench.inverse.toy import em_trace, toy_data
 from hri_workbench.regression.gllim import GLLiM
 
 
@@ -33,11 +30,9 @@ def test_the_two_branches_are_found():
     np.testing.assert_allclose(slopes, [-1.0, 2.0], atol=0.1)
 
 
-def test_plot_and_errors():
+def test_bad_arguments_are_named():
     x, y = toy_data(50)
-    ax = plot_em_state(x, y, em_trace(x, y, n_iterations=2)[1])
-    assert len(ax.lines) == 2 and "iteration 1" in ax.get_title()
     with pytest.raises(ValueError, match="n_iterations"):
         em_trace(x, y, n_iterations=0)
-    with pytest.raises(ValueError, match="at least 4"):
+    with pytest.raises(ValueError, match=r"n must be an integer in \[4"):
         toy_data(3)
