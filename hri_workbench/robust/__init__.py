@@ -1,11 +1,19 @@
 """Chapter 5: robust deep regression with DeepGUM — the experiments of notebook 05.
 
 The models are the regression core's (``hw.regression.GaussianUniformMixture``,
-``hw.regression.deepgum``); this folder holds what chapter 5 does with them: the controlled
-outliers of §5.4.4 and the two-step labels of §5.4.3 (:mod:`.outliers`), the runs of Fig. 5.8
-and Table 5.4 (:mod:`.experiments`), the sizes per profile (:mod:`.sizes`,
-``hw.profile().robust``) and the thesis's numbers (:mod:`.thesis`). Submodules load on first
-use.
+``hw.regression.deepgum``); this folder holds what chapter 5 does with them:
+
+===================  ===========================================================================
+:mod:`.experiments`  the runs of Fig. 5.8 and Table 5.4
+:mod:`.fits`         one of L2, Biweight, DeepGUM trained once on a frozen pretrained trunk
+:mod:`.outliers`     the controlled outliers of §5.4.4, the two-step yaw labels of §5.4.3
+:mod:`.tables`       the results as notebook 05 shows them
+:mod:`.plots`        the chapter's figures
+:mod:`.thesis`       the thesis's numbers and the claims notebook 05 checks
+:mod:`.sizes`        the sizes per profile, ``hw.profile().robust``
+===================  ===========================================================================
+
+Submodules load on first use; so do the names below (``hw.robust.run_figure_5_8``).
 """
 
 from __future__ import annotations
@@ -13,4 +21,15 @@ from __future__ import annotations
 from .._lazy import lazy_getattr
 from . import sizes as sizes  # registers hw.profile().robust
 
-__getattr__ = lazy_getattr(__name__, {})
+_EXPORTS = {
+    "Chapter5Sizes": "sizes",
+    "Net": "fits",
+    "RobustFit": "fits",
+    "fit_robust": "fits",
+    "run_figure_5_8": "experiments",
+    "run_table_5_4": "experiments",
+    "figure_5_8_split": "experiments",
+    "residual_mixture": "experiments",
+}
+
+__getattr__ = lazy_getattr(__name__, _EXPORTS)

@@ -39,9 +39,9 @@ to landmark-wise and g-UGO to image-wise r_n (see
 
 from __future__ import annotations
 
-import numbers
-
 import numpy as np
+
+from ..validation import check_int, check_real
 
 __all__ = [
     "GRANULARITY",
@@ -60,20 +60,12 @@ __all__ = [
 # checks
 
 
-def _is_real(v) -> bool:
-    return isinstance(v, numbers.Real) and not isinstance(v, bool | np.bool_)
-
-
 def _check_rate(rate) -> float:
-    if not _is_real(rate) or not 0.0 <= rate <= 1.0:
-        raise ValueError(f"rate must be a number in [0, 1], got {rate!r}")
-    return float(rate)
+    return check_real(rate, "rate", low=0, high=1)
 
 
 def _check_positive(value, name: str) -> float:
-    if not _is_real(value) or not np.isfinite(value) or value <= 0:
-        raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
-    return float(value)
+    return check_real(value, name, low=0, low_open=True)
 
 
 def _check_landmarks(landmarks) -> np.ndarray:
@@ -106,9 +98,7 @@ def n_corrupted(rate: float, n: int) -> int:
     int
     """
     rate = _check_rate(rate)
-    if not isinstance(n, numbers.Integral) or isinstance(n, bool) or n < 0:
-        raise ValueError(f"n must be an integer >= 0, got {n!r}")
-    return round(rate * int(n))
+    return round(rate * check_int(n, "n", low=0))
 
 
 def image_mask(mask) -> np.ndarray:
@@ -190,10 +180,8 @@ def ngo(
     rate = _check_rate(rate)
     image_size = _check_positive(image_size, "image_size")
     reference_size = _check_positive(reference_size, "reference_size")
-    if not _is_real(mean) or not np.isfinite(mean):
-        raise ValueError(f"mean must be a finite number, got {mean!r}")
-    if not _is_real(std) or not np.isfinite(std) or std < 0:
-        raise ValueError(f"std must be a finite number >= 0, got {std!r}")
+    check_real(mean, "mean")
+    check_real(std, "std", low=0)
     rng = np.random.default_rng(seed)
     idx, mask = _pick_landmarks(rng, X.shape[:2], rate)
     d = rng.normal(mean, std, size=len(idx)) * (image_size / reference_size)
@@ -362,18 +350,13 @@ def two_step_labels(
     if t.ndim != 1:
         raise ValueError(f"angles must be 1-D (N,), got shape {t.shape}")
     rate = _check_rate(rate)
-    for name, value in (("low", low), ("high", high)):
-        if not _is_real(value) or not np.isfinite(value):
-            raise ValueError(f"{name} must be a finite number, got {value!r}")
+    check_real(low, "low")
+    check_real(high, "high")
     if not low < high:
         raise ValueError(f"low must be smaller than high, got low={low!r}, high={high!r}")
-    if not _is_real(noise_std) or not np.isfinite(noise_std) or noise_std < 0:
-        raise ValueError(f"noise_std must be a finite number >= 0, got {noise_std!r}")
-    if not _is_real(min_error) or not 0 <= min_error < (high - low) / 2:
-        raise ValueError(
-            f"min_error must be a number in [0, (high - low) / 2) = [0, {(high - low) / 2:g}), "
-            f"got {min_error!r}"
-        )
+    check_real(noise_std, "noise_std", low=0)
+    # at most half the range away from every angle: a wrong label always has room
+    check_real(min_error, "min_error", low=0, high=(high - low) / 2, high_open=True)
     if not np.isfinite(t).all():
         raise ValueError(
             f"angles contain NaN or infinity (first at {np.flatnonzero(~np.isfinite(t))[0]})"

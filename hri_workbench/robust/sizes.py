@@ -11,8 +11,9 @@ __all__ = ["Chapter5Sizes"]
 
 @dataclass(frozen=True)
 class Chapter5Sizes:
-    """Sizes of notebook 05 (``hw.profile().robust``); the backbone and the pretext
-    pretraining come from ``hw.profile().regression``.
+    """Sizes of notebook 05 (``hw.profile().robust``).
+
+    The backbone and the pretext pretraining come from ``hw.profile().regression``.
 
     Attributes
     ----------

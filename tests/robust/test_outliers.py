@@ -197,7 +197,7 @@ def test_corrupt_dispatches_by_name():
 @pytest.mark.parametrize("kind", KINDS)
 @pytest.mark.parametrize("rate", [-0.1, 1.01, np.nan, True, "0.5"])
 def test_bad_rate(kind, rate):
-    with pytest.raises(ValueError, match=r"rate must be a number in \[0, 1\]"):
+    with pytest.raises(ValueError, match=r"rate must be a real number in \[0, 1\]"):
         corrupt(kind, faces(), rate, S)
 
 
@@ -211,7 +211,9 @@ def test_bad_landmark_shape(kind, shape):
 @pytest.mark.parametrize("kind", KINDS)
 @pytest.mark.parametrize("size", [0, -224, np.inf, np.nan])
 def test_bad_image_size(kind, size):
-    with pytest.raises(ValueError, match="image_size must be a finite number > 0"):
+    with pytest.raises(
+        ValueError, match=r"image_size must be a (finite )?real number in \(0, inf\)"
+    ):
         corrupt(kind, faces(), 0.5, size)
 
 
@@ -288,13 +290,14 @@ def test_two_step_labels_seed():
 @pytest.mark.parametrize(
     ("kwargs", "match"),
     [
-        ({"rate": 1.5}, r"rate must be a number in \[0, 1\]"),
+        ({"rate": 1.5}, r"rate must be a real number in \[0, 1\]"),
         ({"angles": np.zeros((10, 2))}, r"angles must be 1-D \(N,\)"),
         ({"angles": np.array([0.0, 95.0])}, r"angles must lie in \[low, high\] = \[-90, 90\]"),
         ({"angles": np.array([0.0, np.nan])}, "angles contain NaN"),
         ({"low": 10.0, "high": -10.0}, "low must be smaller than high"),
         ({"noise_std": -1.0}, "noise_std must be"),
-        ({"min_error": 90.0}, r"min_error must be a number in \[0, \(high - low\) / 2\)"),
+        ({"min_error": 90.0}, r"min_error must be a real number in \[0, 90\)"),
+        ({"high": np.inf}, "high must be a finite real number"),
     ],
 )
 def test_two_step_labels_bad_arguments(kwargs, match):

@@ -1,0 +1,97 @@
+"""Chapter 5's figures: Fig. 5.8's curves, residual histograms (Fig. 5.7), rejected labels.
+
+:func:`plot_residuals` serves Fig. 5.7 (DeepGUM's view of one fold's training labels) and the
+notebook's mixture slider alike: a histogram of residuals, inliers and outliers coloured apart.
+"""
+
+from __future__ import annotations
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+
+__all__ = ["METHOD_COLOURS", "plot_figure_5_8", "plot_rejected_labels", "plot_residuals"]
+
+METHOD_COLOURS = {"L2": "tab:blue", "Biweight": "tab:green", "DeepGUM": "tab:red"}
+
+
+def plot_figure_5_8(figure_5_8: pd.DataFrame, outlier_types):
+    """Fig. 5.8: per outlier type, the failure rate against the outlier rate for each method.
+
+    On a second axis, the precision (dashed, ▲) and recall (dotted, ▼) of the outliers that
+    Biweight and DeepGUM find in the training set.
+
+    Parameters
+    ----------
+    figure_5_8 : pandas.DataFrame
+        :func:`~.experiments.run_figure_5_8`'s rows.
+    outlier_types : sequence of str
+        One panel each, in this order.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    fig, axes = plt.subplots(1, len(outlier_types), figsize=(4.2 * len(outlier_types), 3.4))
+    for ax, kind in zip(np.atleast_1d(axes), outlier_types, strict=True):
+        part = figure_5_8[figure_5_8["type"] == kind]
+        right = ax.twinx()
+        for method, rows in part.groupby("method"):
+            colour = METHOD_COLOURS[method]
+            rate = 100 * rows["rate"]
+            ax.plot(rate, rows["failure_rate"], marker="o", color=colour, label=method)
+            if method != "L2":
+                right.plot(rate, rows["precision"], ls="--", marker="^", color=colour)
+                right.plot(rate, rows["recall"], ls=":", marker="v", color=colour)
+        ax.set_title(kind)
+        ax.set_xlabel("outliers (%)")
+        ax.set_ylabel("failure rate (%)")
+        right.set_ylabel("precision ▲ / recall ▼ (%)")
+        right.set_ylim(0, 105)
+    np.atleast_1d(axes)[0].legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def plot_residuals(
+    residuals,
+    outliers,
+    *,
+    xlabel: str,
+    labels: tuple[str, str] = ("inliers (r ≥ 0.5)", "outliers (r < 0.5)"),
+    ax=None,
+):
+    """Histogram of ``residuals`` (log counts): inliers green, ``outliers`` (a mask) red.
+
+    Returns the Axes (a new 6 × 3 figure's when ``ax`` is None).
+    """
+    residuals, outliers = np.asarray(residuals), np.asarray(outliers, dtype=bool)
+    if ax is None:
+        _, ax = plt.subplots(figsize=(6, 3))
+    bins = np.linspace(residuals.min(), residuals.max(), 60)
+    ax.hist(residuals[~outliers], bins=bins, color="tab:green", label=labels[0])
+    ax.hist(residuals[outliers], bins=bins, color="tab:red", label=labels[1])
+    ax.set_xlabel(xlabel)
+    ax.set_yscale("log")
+    ax.legend()
+    return ax
+
+
+def plot_rejected_labels(heads, fit, n: int = 8):
+    """Fig. A.8: the first ``n`` training images whose yaw label a Table 5.4 fit rejects.
+
+    Each is titled with its true yaw and the residual (training label − prediction) of its
+    label. ``fit`` is a fit of :func:`~.experiments.run_table_5_4` (its ``info["train_rows"]``
+    say which images it trained on); returns None when it rejects no label.
+    """
+    called = fit.result.outliers
+    rows = fit.info["train_rows"][called][:n]
+    if not len(rows):
+        return None
+    fig, axes = plt.subplots(1, len(rows), figsize=(1.6 * len(rows), 2))
+    residuals = fit.train_residuals[called][:n, 0]
+    for ax, row, res in zip(np.atleast_1d(axes), rows, residuals, strict=True):
+        ax.imshow(heads.images[row])
+        ax.set_title(f"true {heads.pose[row, 1]:.0f}°\nres. {res:.0f}°", fontsize=7)
+        ax.axis("off")
+    return fig
