@@ -51,13 +51,13 @@ class Setup:
         The VGG-16 of the regression core (its ``input_size`` and ``output_dim`` are set from
         the data).
     pretrained : dict
-        Trunk weights of :func:`~.pretraining.pretrain_classification`.
+        Trunk weights of :func:`~hri_workbench.regression.pretraining.pretrain_classification`.
     sizes : Chapter4Sizes
     batch_size, max_epochs, patience : int
         VGG-FCL-FT's training (``hw.profile().regression``).
     fcl_lr, ir_lr : float
         Learning rates of VGG-FCL-FT (10⁻³, as notebook 01 and §4.5's FCL baseline) and of the
-        M-network steps (10⁻⁴, :class:`~.deep_ir.DeepIRConfig`'s default).
+        M-network steps (10⁻⁴, :class:`~hri_workbench.regression.deep_ir.DeepIRConfig`'s default).
     n_jobs : int
         Parallel SVRs (one per angle).
     progress : bool
@@ -76,7 +76,7 @@ class Setup:
     _features: dict = field(default_factory=dict, repr=False)
 
     def deep_ir_config(self, n_components: int, seed: int, n_train: int | None = None):
-        """The :class:`~.deep_ir.DeepIRConfig` of the proposal with K = ``n_components``.
+        """The deep inverse regression config of the proposal with K = ``n_components``.
 
         Its projection has §4.5's 512 dimensions when there are at least 4 × 512 training
         images (the thesis's Biwi folds had about 10 000), else a quarter of ``n_train``: the
@@ -84,6 +84,10 @@ class Setup:
         variance. Measured on the ``class`` profile's 1500-image ``biwi`` set (900 training
         images), the GLLiM without fine-tuning (K = 1): test MAE 30.3° with 512 dimensions,
         18.8° with 256, 18.4° with 128 (the mean pose: about 18.4°).
+
+        Returns
+        -------
+        hri_workbench.regression.deep_ir.DeepIRConfig
         """
         s = self.sizes
         step = TrainConfig(

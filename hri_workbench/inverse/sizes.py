@@ -24,8 +24,9 @@ class Chapter4Sizes:
     proposal_components : int
         K of VGG-IR-FT in Table 4.1 (2, "the best performing number of Gaussians").
     max_outer, frozen_e_steps, outer_patience, step_epochs : int
-        :class:`~.deep_ir.DeepIRConfig`'s ``max_outer`` (thesis code: 12), ``frozen_e_steps``,
-        ``patience`` and the epochs of each M-network step (thesis code: 3).
+        :class:`~hri_workbench.regression.deep_ir.DeepIRConfig`'s ``max_outer`` (thesis code:
+        12), ``frozen_e_steps``, ``patience`` and the epochs of each M-network step (thesis
+        code: 3).
     k_images, k_identities : int
         Rendered heads per data set of Table 4.2 (the thesis: about 20 000 per synthetic set).
     k_values : tuple of int

@@ -55,7 +55,7 @@ class Net:
     ----------
     backbone : BackboneConfig
     pretrained : dict
-        Trunk weights of :func:`~.pretraining.pretrain_classification`.
+        Trunk weights of :func:`~hri_workbench.regression.pretraining.pretrain_classification`.
     output_dim, image_size : int
     """
 
@@ -99,7 +99,7 @@ class RobustFit:
     predictions : ndarray (N_test, D)
         In the targets' units.
     result : RobustResult
-        The training record (:class:`~.deepgum.RobustResult`).
+        The training record (:class:`~hri_workbench.regression.deepgum.RobustResult`).
     train_residuals : ndarray (N_train, D)
         Corrupted training labels minus the predictions of the kept network.
     seconds : float
@@ -132,8 +132,9 @@ def fit_robust(
     """Train ``method`` (L2, Biweight or DeepGUM) on (prefix features, raw targets) pairs.
 
     The targets are standardised with the training labels' mean and standard deviation (as
-    :class:`~.vanilla.DeepRegressor`); ``mirror_targets`` acts on raw targets. DeepGUM given
-    ``l2_state`` (the L2 baseline's weights for the same data and seed) starts from it.
+    :class:`~hri_workbench.regression.vanilla.DeepRegressor`); ``mirror_targets`` acts on raw
+    targets. DeepGUM given ``l2_state`` (the L2 baseline's weights for the same data and seed)
+    starts from it.
 
     Returns
     -------

@@ -6,7 +6,9 @@ import numpy as np
 import pytest
 
 import hri_workbench as hw
+from hri_workbench.data.faces import identity_folds
 from hri_workbench.inverse import experiments as c4
+from hri_workbench.inverse import methods, thesis
 
 
 def test_sizes_are_registered_for_every_profile():
@@ -19,9 +21,6 @@ def test_sizes_are_registered_for_every_profile():
 
 
 def test_the_old_names_are_still_importable_from_experiments():
-    from hri_workbench.data.faces import identity_folds
-    from hri_workbench.inverse import methods, thesis
-
     assert c4.identity_folds is identity_folds
     assert c4.Setup is methods.Setup and c4.THESIS_TABLE_4_1 is thesis.THESIS_TABLE_4_1
     assert set(c4.__all__) <= set(dir(c4))

@@ -11,6 +11,7 @@ _LANDMARK_COLOURS = ("tab:green", "tab:olive", "tab:cyan", "tab:pink", "tab:purp
 
 def show_head(ax, image, landmarks=None, visible=None, bbox=None, pose=None, title=None):
     """Draw one head on ``ax``: visible landmarks as dots, hidden ones as crosses, the face box."""
+    # matplotlib loads on first drawing: hw.data.faces (which re-exports these) stays light
     from matplotlib.patches import Rectangle
 
     ax.imshow(image, interpolation="nearest")
@@ -32,7 +33,7 @@ def show_head(ax, image, landmarks=None, visible=None, bbox=None, pose=None, tit
 
 def gallery(data, n: int = 12, ncols: int = 6, size: float = 1.5, labels: bool = True):
     """A grid of the first ``n`` heads of a :class:`~hri_workbench.data.faces.HeadPoseData`."""
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # on first use, as in show_head
 
     n = min(n, len(data))
     nrows = max(1, int(np.ceil(n / ncols)))
