@@ -1,5 +1,5 @@
-"""The experiments of notebook 03 (thesis §3.6, simulated environment): Tables 3.1–3.5 and
-Figs. 3.4–3.5.
+"""The experiments of notebook 03 (thesis §3.6): Tables 3.1–3.5 and Figs. 3.4–3.5 on the
+simulated environment, and part 2's transfer to the NAO scene (§3.6.2).
 
 Every agent is a DQN (:func:`~.dqn.train_dqn`) trained on a fresh
 :class:`~.env.SimulatedGazeEnv` and scored twice:
@@ -8,29 +8,48 @@ Every agent is a DQN (:func:`~.dqn.train_dqn`) trained on a fresh
   last 10 000 time steps" of training (§3.6.4; ε is 0.1 by then);
 * **greedy** — the greedy policy on a fixed set of seeded evaluation episodes
   (``eval_envs × eval_steps`` steps from ``env.reset(seed=EVAL_SEED)``), the same episodes as
-  the handcrafted policies of Table 3.5 meet. The simulator draws the same random numbers
-  whatever the policy does, so the episodes of two policies are paired (same people, speech
-  and noise draws), and :func:`hri_workbench.stats.compare` can test them per episode.
+  the handcrafted policies of Table 3.5 meet, through the same protocol
+  (:func:`~.evaluation.evaluate`). The simulator draws the same random numbers whatever the
+  policy does, so the episodes of two policies are paired (same people, speech and noise
+  draws), and :func:`hri_workbench.stats.compare` can test them per episode.
 
-The AVDIAR columns of the thesis's tables have no counterpart here (AVDIAR is not available);
-only the *Simulated* columns are set beside ours. Sizes are ``hw.profile().gaze``
-(:class:`Chapter3Sizes`).
+The ``run_*`` functions return a table (one row per training or evaluation) and the trained
+:class:`~.runs.Runs`; the ``table_*`` functions lay a table out beside the thesis's numbers
+(:mod:`.thesis`). The AVDIAR columns of the thesis's tables have no counterpart here (AVDIAR is
+not available); only the *Simulated* columns are set beside ours. Sizes are
+``hw.profile().gaze`` (:class:`Chapter3Sizes`).
 """
 
 from __future__ import annotations
 
-import dataclasses
 import time
-from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
+from tqdm.auto import tqdm
 
-from .env import REWARDS
+from ..stats.tables import mean_std
+from .config import PerceptionConfig
+from .contract import REWARDS
+from .dqn import DQNConfig, train_dqn
+from .env import SimulatedGazeEnv
+from .evaluation import evaluate
+from .nao.env import NaoGazeEnv
+from .networks import NETWORKS
+from .policies import HANDCRAFTED
+from .runs import Run, Runs, episode_rewards
 from .sizes import Chapter3Sizes
+from .thesis import (
+    THESIS_TABLE_3_1,
+    THESIS_TABLE_3_2,
+    THESIS_TABLE_3_3,
+    THESIS_TABLE_3_4,
+    THESIS_TABLE_3_5,
+)
 
 __all__ = [
     "EVAL_SEED",
+    "REWARDS",
     "THESIS_TABLE_3_1",
     "THESIS_TABLE_3_2",
     "THESIS_TABLE_3_3",
@@ -38,97 +57,45 @@ __all__ = [
     "THESIS_TABLE_3_5",
     "Chapter3Sizes",
     "Run",
+    "Runs",
     "episode_rewards",
+    "figure_3_5_table",
     "make_env",
+    "nao_summary",
     "run_figure_3_5",
     "run_grid",
     "run_study",
     "run_table_3_4",
     "run_table_3_5",
     "run_transfer",
+    "speaker_terms",
+    "study_table",
+    "summary",
+    "table_3_4",
+    "table_3_5",
     "train_run",
 ]
 
 EVAL_SEED = 10_000  # the evaluation episodes (training seeds are the run numbers)
-
-# The thesis's *Simulated* columns, mean and std over 5 runs (§3.6.5)
-THESIS_TABLE_3_1 = pd.DataFrame(
-    {
-        "reward": [0.26, 0.36, 0.42, 0.43, 0.40, 0.42, 0.41],
-        "std": [0.04, 0.04, 0.02, 0.01, 0.02, 0.02, 0.03],
-        "time_s": [3070, 3090, 2980, 3400, 3850, 5350, 52980],
-    },
-    index=pd.Index([1, 2, 3, 5, 10, 20, 128], name="window"),
-)
-THESIS_TABLE_3_2 = pd.DataFrame(
-    {"reward": [0.33, 0.35, 0.43, 0.42, 0.42], "std": [0.09, 0.08, 0.11, 0.12, 0.12]},
-    index=pd.Index([0.25, 0.5, 0.75, 0.9, 0.99], name="gamma"),
-)
-THESIS_TABLE_3_3 = pd.DataFrame(
-    {"reward": [0.42, 0.43, 0.41], "std": [0.11, 0.12, 0.10]},
-    index=pd.Index([30, 60, 120], name="lstm_size"),
-)
-THESIS_TABLE_3_4 = pd.DataFrame(
-    {
-        "face": ["0.21 ± 0.01", "0.37 ± 0.04", "0.41 ± 0.03", "0.42 ± 0.01"],
-        "speaker": ["0.33 ± 0.01", "0.45 ± 0.06", "0.53 ± 0.03", "0.52 ± 0.03"],
-    },
-    index=pd.Index(["AudNet", "VisNet", "EFNet", "LFNet"], name="net"),
-)
-# equal / infinite speed
-THESIS_TABLE_3_5 = pd.DataFrame(
-    {
-        "face": ["0.25/0.26", "0.14/0.11", "0.27/0.26", "0.32/0.39", "0.30/0.42", "0.42 ± 0.01"],
-        "speaker": ["0.40/0.37", "0.28/0.29", "0.39/0.37", "0.43/0.48", "0.35/0.50", "0.52 ± 0.03"],
-    },
-    index=pd.Index(
-        ["Ban+Rand", "Ban+Center", "Ban+Body", "Ban+Audio", "Bennewitz", "LFNet"], name="policy"
-    ),
-)
+STUDIES = {"window": THESIS_TABLE_3_1, "gamma": THESIS_TABLE_3_2, "lstm_size": THESIS_TABLE_3_3}
+SCORES = ("final", "greedy")
+_THESIS = "thesis (Simulated)"
 
 
-def make_env(reward: str, n_envs: int, seed: int, sizes: Chapter3Sizes, **kwargs):
-    """A :class:`~.env.SimulatedGazeEnv` with the profile's episode length."""
-    from .env import SimulatedGazeEnv
-
+def make_env(reward: str, n_envs: int, seed: int, sizes: Chapter3Sizes, landmarks: str = "body"):
+    """A :class:`~.env.SimulatedGazeEnv` with the profile's episode length; ``landmarks="face"``
+    observes only the face landmarks (Fig. 3.5)."""
     return SimulatedGazeEnv(
-        n_envs=n_envs, reward=reward, episode_steps=sizes.episode_steps, seed=seed, **kwargs
+        n_envs=n_envs,
+        reward=reward,
+        episode_steps=sizes.episode_steps,
+        perception=PerceptionConfig(landmarks=landmarks),
+        seed=seed,
     )
 
 
-def episode_rewards(rewards: np.ndarray, episode_steps: int) -> np.ndarray:
-    """Mean reward per step of each evaluation episode, from per-step rewards (steps, n_envs)
-    of a run that started every environment at step 0 (episodes of every environment in
-    order: environment 0's first, second, …, then environment 1's)."""
-    r = np.asarray(rewards, dtype=np.float64)
-    steps, n = r.shape
-    if steps % episode_steps:
-        raise ValueError(f"{steps} steps are not whole episodes of {episode_steps}")
-    return r.reshape(steps // episode_steps, episode_steps, n).mean(axis=1).T.ravel()
-
-
-@dataclass
-class Run:
-    """One trained agent and its scores.
-
-    Attributes
-    ----------
-    agent : Agent
-    final : float
-        Mean reward over the last 10 000 training steps (the thesis's score).
-    greedy : float
-        Mean reward per step of the greedy policy on the evaluation episodes.
-    episodes : ndarray
-        The greedy policy's mean reward per evaluation episode (:func:`episode_rewards`).
-    info : dict
-        The row's labels (net, reward, run, the changed setting).
-    """
-
-    agent: object
-    final: float
-    greedy: float
-    episodes: np.ndarray
-    info: dict = field(default_factory=dict)
+# --------------------------------------------------------------------------------------------
+# Part 1: training and scoring agents
 
 
 def train_run(
@@ -143,8 +110,6 @@ def train_run(
 ) -> Run:
     """Train one DQN (``overrides`` replace :class:`~.dqn.DQNConfig` fields: ``window``,
     ``gamma``, ``lstm_size``) and evaluate its greedy policy."""
-    from .dqn import DQNConfig, evaluate, train_dqn
-
     cfg = DQNConfig(
         total_steps=sizes.train_steps,
         learning_starts=sizes.learning_starts,
@@ -173,42 +138,35 @@ def run_grid(
     sizes: Chapter3Sizes,
     *,
     desc: str = "DQN",
-    reuse=None,
+    reuse: Runs | None = None,
     progress: bool = True,
-):
+) -> tuple[pd.DataFrame, Runs]:
     """Train every row (a dict of :func:`train_run`'s arguments besides ``seed`` and
     ``sizes``) ``runs`` times with seeds 0 … runs − 1.
 
-    ``reuse`` maps a row's key (``tuple(sorted(row.items()))``) to runs already trained with
-    the same settings (e.g. Table 3.4's LFNet for Table 3.1's default window); their first
-    ``runs`` are taken instead of training again.
+    ``reuse`` holds runs already trained with the same settings (e.g. Table 3.4's LFNet for
+    Table 3.1's default window); their first ``runs`` are taken instead of training again.
 
     Returns
     -------
-    (pandas.DataFrame, dict)
+    (pandas.DataFrame, Runs)
         One row per training (the row's settings, ``run``, ``final``, ``greedy``,
-        ``seconds``), and the :class:`Run` objects by row key (lists over runs).
+        ``seconds``), and the :class:`~.runs.Run` objects by row.
     """
-    from tqdm.auto import tqdm
-
-    reuse = reuse or {}
-    out: dict = {}
-    jobs = [(r, s) for r in rows for s in range(runs)]
-    bar = tqdm(total=len(jobs), desc=desc, disable=not progress)
+    out = Runs()
+    bar = tqdm(total=len(rows) * runs, desc=desc, disable=not progress)
     for row in rows:
-        key = tuple(sorted(row.items()))
-        have = list(reuse.get(key, []))[:runs]
+        have = (reuse.get(**row) if reuse is not None else [])[:runs]
         for seed in range(len(have), runs):
             have.append(train_run(seed=seed, sizes=sizes, **row))
             bar.update(1)
-        bar.update(0)
-        out[key] = have
+        out.add(row, have)
     bar.close()
     table = pd.DataFrame(
         [
             {**row, "run": i, "final": r.final, "greedy": r.greedy, "seconds": r.info["seconds"]}
             for row in rows
-            for i, r in enumerate(out[tuple(sorted(row.items()))])
+            for i, r in enumerate(out[row])
         ]
     )
     return table, out
@@ -216,8 +174,6 @@ def run_grid(
 
 def run_table_3_4(sizes: Chapter3Sizes, nets=None, progress: bool = True):
     """Table 3.4: every network × both rewards, ``sizes.runs`` trainings each."""
-    from .networks import NETWORKS
-
     rows = [{"net": n, "reward": r} for r in REWARDS for n in (nets or NETWORKS)]
     return run_grid(rows, sizes.runs, sizes, desc="Table 3.4", progress=progress)
 
@@ -230,9 +186,7 @@ def run_study(param: str, values, sizes: Chapter3Sizes, reuse=None, progress: bo
     Table 3.4 itself: its runs are taken from ``reuse`` (:func:`run_table_3_4`'s second value)
     when given.
     """
-    from .dqn import DQNConfig
-
-    if param not in ("window", "gamma", "lstm_size"):
+    if param not in STUDIES:
         raise ValueError(f"param must be 'window', 'gamma' or 'lstm_size', got {param!r}")
     default = getattr(DQNConfig(), param)
     base = {"net": "LFNet", "reward": "face"}
@@ -259,10 +213,15 @@ def run_figure_3_5(sizes: Chapter3Sizes, reuse=None, progress: bool = True):
     return table, out
 
 
-def run_table_3_5(sizes: Chapter3Sizes, agent_runs: dict | None = None, progress: bool = True):
+def run_table_3_5(
+    sizes: Chapter3Sizes,
+    runs: Runs | None = None,
+    nets=("LFNet", "EFNet"),
+    progress: bool = True,
+):
     """Table 3.5: the handcrafted policies at equal and infinite speed, on the evaluation
-    episodes, against the trained agents' greedy policies (``agent_runs``: name → list of
-    :class:`Run` per reward, e.g. ``{"LFNet": {"face": [...], "speaker": [...]}}``).
+    episodes, against the trained agents' greedy policies (the ``nets`` of ``runs``, e.g.
+    :func:`run_table_3_4`'s).
 
     Returns
     -------
@@ -271,48 +230,139 @@ def run_table_3_5(sizes: Chapter3Sizes, agent_runs: dict | None = None, progress
         per run, speed "equal"), and the per-episode rewards by (policy, reward, speed) for
         paired tests (agents: their first run's).
     """
-    from tqdm.auto import tqdm
-
-    from .policies import HANDCRAFTED, evaluate_policy
-
     rows, episodes = [], {}
     jobs = [(n, r, s) for r in REWARDS for n in HANDCRAFTED for s in ("equal", "infinite")]
     for name, reward, speed in tqdm(jobs, desc="Table 3.5", disable=not progress):
         env = make_env(reward, sizes.eval_envs, EVAL_SEED, sizes)
-        res = evaluate_policy(HANDCRAFTED[name](seed=0), env, sizes.eval_steps, EVAL_SEED, speed)
+        res = evaluate(HANDCRAFTED[name](seed=0), env, sizes.eval_steps, EVAL_SEED, speed)
         rows.append({"policy": name, "reward": reward, "speed": speed, "value": res.reward})
         episodes[(name, reward, speed)] = episode_rewards(res.rewards, sizes.episode_steps)
-    for name, by_reward in (agent_runs or {}).items():
-        for reward, runs in by_reward.items():
-            for i, run in enumerate(runs):
-                rows.append(
-                    {
-                        "policy": name,
-                        "reward": reward,
-                        "speed": "equal",
-                        "value": run.greedy,
-                        "run": i,
-                    }
-                )
-            episodes[(name, reward, "equal")] = runs[0].episodes
+    agents = [(net, reward) for net in nets for reward in REWARDS] if runs is not None else []
+    for net, reward in agents:
+        trained = runs[{"net": net, "reward": reward}]
+        for i, run in enumerate(trained):
+            row = {"policy": net, "reward": reward, "speed": "equal", "value": run.greedy}
+            rows.append({**row, "run": i})
+        episodes[(net, reward, "equal")] = trained[0].episodes
     return pd.DataFrame(rows), episodes
 
 
-def _nao_episode(env, vec, policy, seed: int, steps: int, recording: dict | None) -> dict:
-    """One seeded NAO episode of ``policy``; its mean reward, faces and speaker-in-view per
-    step (and, given ``recording``, its viewer frames and camera images)."""
-    obs, info = vec.reset(seed=seed)
-    policy.reset(obs)
-    total = {"value": 0.0, "faces": 0.0, "speaker_in_view": 0.0}
-    for _ in range(steps):
-        if recording is not None:
-            recording["frames"].append(env.frame())
-            recording["images"].append(env.render())
-        obs, r, _, _, info = vec.step(policy.act(obs, info))
-        total["value"] += float(r[0])
-        total["faces"] += float(info["faces"][0])
-        total["speaker_in_view"] += float(info["speaker_in_view"][0])
-    return {k: v / steps for k, v in total.items()}
+def speaker_terms(agents: dict, sizes: Chapter3Sizes, policies=("Ban+Audio", "Bennewitz")) -> dict:
+    """The terms of eq. (3.1) that agents (name → :class:`~.dqn.Agent`) and handcrafted
+    policies achieve on the speaker-reward evaluation episodes.
+
+    Returns
+    -------
+    dict
+        Name → (mean faces F, mean speaker-in-view Σ) per step, from which the reward F + α Σ
+        of any α follows (the notebook's α slider).
+    """
+    named = {**agents, **{name: HANDCRAFTED[name](seed=0) for name in policies}}
+    out = {}
+    for name, policy in named.items():
+        env = make_env("speaker", sizes.eval_envs, EVAL_SEED, sizes)
+        ev = evaluate(policy, env, sizes.eval_steps, seed=EVAL_SEED)
+        out[name] = (ev.faces, ev.speaker_in_view)
+    return out
+
+
+# --------------------------------------------------------------------------------------------
+# Part 1: the tables beside the thesis's
+
+
+def _scores(table: pd.DataFrame, by) -> pd.DataFrame:
+    """ "mean ± std" of the final and greedy scores over runs, grouped by ``by``."""
+    return pd.concat({score: mean_std(table, score, by)["text"] for score in SCORES}, axis=1)
+
+
+def table_3_4(runs_3_4: pd.DataFrame) -> pd.DataFrame:
+    """Table 3.4: both scores per network and reward, beside the thesis's (final) scores."""
+    ours = pd.concat(
+        {
+            score: mean_std(runs_3_4, score, ["net", "reward"])["text"].unstack("reward")
+            for score in SCORES
+        },
+        axis=1,
+    )
+    thesis = pd.concat({"final": THESIS_TABLE_3_4}, axis=1)
+    return pd.concat({"this run": ours, _THESIS: thesis}, axis=1)
+
+
+def study_table(runs: pd.DataFrame, param: str) -> pd.DataFrame:
+    """Tables 3.1–3.3: both scores and the training seconds per value of ``param``, beside the
+    thesis's row."""
+    ours = _scores(runs, param)
+    ours["seconds"] = runs.groupby(param)["seconds"].mean().round(1)
+    return pd.concat({"this run": ours, _THESIS: STUDIES[param]}, axis=1).sort_index()
+
+
+def figure_3_5_table(runs_3_5f: pd.DataFrame) -> pd.DataFrame:
+    """Fig. 3.5's greedy scores: reward × landmarks observed."""
+    return mean_std(runs_3_5f, "greedy", ["reward", "landmarks"])["text"].unstack("landmarks")
+
+
+def table_3_5(rows_3_5: pd.DataFrame) -> pd.DataFrame:
+    """Table 3.5: the mean reward per step of every policy (reward × speed), beside the
+    thesis's "equal/infinite"."""
+    value = (
+        rows_3_5.groupby(["policy", "reward", "speed"])["value"]
+        .mean()
+        .unstack(["reward", "speed"])
+        .round(3)
+    )
+    thesis = THESIS_TABLE_3_5.set_axis(
+        pd.MultiIndex.from_product([REWARDS, ["equal/infinite"]]), axis=1
+    )
+    return pd.concat({"this run (greedy, evaluation episodes)": value, _THESIS: thesis}, axis=1)
+
+
+def summary(runs_3_4: pd.DataFrame, rows_3_5: pd.DataFrame, profile: str) -> dict:
+    """Part 1's figures for ``summary.json``: greedy and final scores by network and reward,
+    the handcrafted policies at equal speed, the mean training time."""
+    by = ["net", "reward"]
+    equal = rows_3_5[(rows_3_5["speed"] == "equal") & rows_3_5["policy"].isin(HANDCRAFTED)]
+    return {
+        "profile": profile,
+        "greedy": {
+            f"{n}/{r}": float(v) for (n, r), v in runs_3_4.groupby(by)["greedy"].mean().items()
+        },
+        "final": {
+            f"{n}/{r}": float(v) for (n, r), v in runs_3_4.groupby(by)["final"].mean().items()
+        },
+        "handcrafted_equal": {
+            f"{p}/{r}": float(v)
+            for p, r, v in equal[["policy", "reward", "value"]].itertuples(index=False)
+        },
+        "train_seconds_mean": float(runs_3_4["seconds"].mean()),
+    }
+
+
+# --------------------------------------------------------------------------------------------
+# Part 2: the NAO scene
+
+
+class _Recorder:
+    """A one-environment NAO vector environment that keeps the viewer frame and the camera
+    image before every step (:meth:`~.nao.env.NaoGazeEnv.frame`, ``render``)."""
+
+    def __init__(self, env: NaoGazeEnv) -> None:
+        self.env, self.vec = env, env.as_vector()
+        self.num_envs = 1
+        self.frames: list[dict] = []
+        self.images: list[np.ndarray] = []
+
+    def reset(self, *, seed=None, options=None):
+        return self.vec.reset(seed=seed, options=options)
+
+    def step(self, actions):
+        self.frames.append(self.env.frame())
+        self.images.append(self.env.render())
+        return self.vec.step(actions)
+
+
+def _make_policy(agents: dict, name: str, reward: str):
+    """A fresh policy for one episode: an agent's greedy policy, or a handcrafted one."""
+    return agents[name][reward].policy(1) if name in agents else HANDCRAFTED[name](seed=0)
 
 
 def run_transfer(
@@ -343,26 +393,17 @@ def run_transfer(
         speaker-in-view; the per-episode rewards by (policy, reward) for paired tests; and the
         recording ({"frames": [...], "images": [...], "episode": e}, empty without ``record``).
     """
-    from tqdm.auto import tqdm
-
-    from .nao.env import NaoGazeEnv
-    from .policies import HANDCRAFTED
-
-    makers = {name: (lambda cls=cls: cls(seed=0)) for name, cls in HANDCRAFTED.items()}
-
-    def make_policy(name, reward):
-        return agents[name][reward].policy(1) if name in agents else makers[name]()
-
     rows, episodes = [], {}
-    jobs = [(name, reward) for reward in rewards for name in [*agents, *makers]]
+    steps = sizes.nao_episode_steps
+    jobs = [(name, reward) for reward in rewards for name in [*agents, *HANDCRAFTED]]
     bar = tqdm(total=len(jobs) * sizes.nao_episodes, desc="NAO transfer", disable=not progress)
     for name, reward in jobs:
-        env = NaoGazeEnv(reward=reward, episode_steps=sizes.nao_episode_steps)
+        env = NaoGazeEnv(reward=reward, episode_steps=steps)
         vec = env.as_vector()
         for e in range(sizes.nao_episodes):
-            policy = make_policy(name, reward)
-            res = _nao_episode(env, vec, policy, EVAL_SEED + e, sizes.nao_episode_steps, None)
-            rows.append({"policy": name, "reward": reward, "episode": e, **res})
+            ev = evaluate(_make_policy(agents, name, reward), vec, steps, seed=EVAL_SEED + e)
+            scores = {"value": ev.reward, "faces": ev.faces, "speaker_in_view": ev.speaker_in_view}
+            rows.append({"policy": name, "reward": reward, "episode": e, **scores})
             bar.update(1)
         env.close()
     bar.close()
@@ -377,16 +418,19 @@ def run_transfer(
             which = int(np.argmax(scores))
         elif which == "median":
             which = int(np.argsort(scores)[len(scores) // 2])
-        env = NaoGazeEnv(reward=reward, episode_steps=sizes.nao_episode_steps)
-        _nao_episode(
-            env, env.as_vector(), make_policy(name, reward), EVAL_SEED + int(which),
-            sizes.nao_episode_steps, recording,
-        )  # fmt: skip
+        env = NaoGazeEnv(reward=reward, episode_steps=steps)
+        recorder = _Recorder(env)
+        evaluate(_make_policy(agents, name, reward), recorder, steps, seed=EVAL_SEED + int(which))
         env.close()
-        recording["episode"] = int(which)
+        recording = {"frames": recorder.frames, "images": recorder.images, "episode": int(which)}
     return table, episodes, recording
 
 
-def replace_sizes(sizes: Chapter3Sizes, **changes) -> Chapter3Sizes:
-    """``dataclasses.replace`` for the notebook's exercises (validates again)."""
-    return dataclasses.replace(sizes, **changes)
+def nao_summary(rows_nao: pd.DataFrame, sizes: Chapter3Sizes, profile: str) -> dict:
+    """Part 2's figures for ``nao_summary.json``: the mean reward per policy and reward."""
+    mean = rows_nao.groupby(["policy", "reward"])["value"].mean()
+    return {
+        "profile": profile,
+        "episodes": sizes.nao_episodes,
+        "reward": {f"{p}/{r}": float(v) for (p, r), v in mean.items()},
+    }

@@ -28,42 +28,50 @@ One step, for every environment at once:
    least one of nose, eyes, ears detected), Σ = 1 when a detected speech source lies in the
    view (a person's source is at their head; the agent's audio grid only tells its column).
 
-Choices where the thesis gives no number (documented in the constructor): δ = 0.05 s of
-person motion per step (people then move 0.025–0.05 units a step, a quarter to a half of a
-head step, so that the robot can track them), σ = 0.2, speeds clipped to 1 unit/s, τ = 0.75
-(about a view width from the view's centre), M = 10 candidate poses, person sizes 0.5–1.0
-units of body height (45°–90°: standing 1–2 m from NAO), α = 1 for ``reward="speaker"`` (a
-speaker in view is worth one more face; the thesis only says α > 0), episodes of 100 steps
-(30 s at NAO's 0.3 s per step, §3.6.3). Every episode starts with no face in view (§3.6.3).
+The settings are data (:mod:`.config`): :class:`~.config.PeopleConfig` (Algorithm 3 and the
+speech model) and :class:`~.config.PerceptionConfig` (the grids and the detectors' misses), each
+field with its source, the thesis's section or *ours* where the thesis gives no number. Ours
+besides: α = 1 for ``reward="speaker"`` (:data:`~.contract.SPEAKER_ALPHA`; the thesis only says
+α > 0), episodes of 100 steps (30 s at NAO's 0.3 s per step, §3.6.3). Every episode starts with
+no face in view (§3.6.3). The spaces, reward and info are the contract of :mod:`.contract`.
 """
 
 from __future__ import annotations
 
-import inspect
 from typing import ClassVar
 
 import gymnasium as gym
 import numpy as np
-from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
+from ..validation import check_int
 from . import geometry as geo
+from .config import LANDMARK_MODES, PeopleConfig, PerceptionConfig
+from .contract import REWARDS, SPEAKER_ALPHA, gaze_spaces, speaker_weight
+from .motion import P_MOVE_FAR, P_MOVE_IN_VIEW, P_MOVE_NEAR, move_probabilities, signed_uniform
 from .poses import distance_matrix
 
-REWARDS = ("face", "speaker")
-LANDMARK_MODES = ("body", "face")
-SPEAKER_ALPHA = 1.0  # our α for reward="speaker" (the thesis: α > 0)
+__all__ = [
+    "LANDMARK_MODES",
+    "P_MOVE_FAR",
+    "P_MOVE_IN_VIEW",
+    "P_MOVE_NEAR",
+    "REWARDS",
+    "SPEAKER_ALPHA",
+    "PeopleConfig",
+    "PerceptionConfig",
+    "SimulatedGazeEnv",
+    "SingleGazeEnv",
+]
 
-# A.1's probabilities of moving
-P_MOVE_IN_VIEW = 0.95
-P_MOVE_FAR = 0.25
-P_MOVE_NEAR = 0.85
 
-
-def _signed_uniform(rng, shape, low=0.5, high=1.0):
-    """𝒰([−high, −low] ∪ [low, high]) (Algorithm 3's initial and new velocities)."""
-    return rng.uniform(low, high, size=shape) * rng.choice((-1.0, 1.0), size=shape)
+def _config(value, cls, name: str):
+    if value is None:
+        return cls()
+    if not isinstance(value, cls):
+        raise TypeError(f"{name} must be a {cls.__name__}, got {type(value).__name__}")
+    return value
 
 
 class SimulatedGazeEnv(VectorEnv):
@@ -84,28 +92,13 @@ class SimulatedGazeEnv(VectorEnv):
     reward : {"face", "speaker"}
         *Face_reward* (α = 0) or *Speaker_reward* (α > 0), eq. (3.1).
     alpha : float, optional
-        α of eq. (3.1); default 0 for "face", :data:`SPEAKER_ALPHA` for "speaker".
+        α of eq. (3.1); default 0 for "face", :data:`~.contract.SPEAKER_ALPHA` for "speaker".
     episode_steps : int, default 100
-    landmarks : {"body", "face"}
-        "face" observes only the face landmarks (the dashed curves of Fig. 3.5).
-    grid, audio_grid : (int, int), default (7, 5)
-        K × L of the visual and audio grids (§3.6.3).
-    max_persons : int, default 3
-        N is drawn uniformly in 1 … max_persons per episode (Algorithm 3).
-    xi, dt, velocity_std, max_speed, tau : float
-        ξ, δ, σ of Algorithm 3, the speed limit (units/s) and A.1's distance τ.
-    pose_candidates : int, default 10
-        M of Algorithm 3.
-    n_poses, pose_seed : int
-        The pose set (:func:`~.poses.make_pose_set`).
-    size_range : (float, float), default (0.5, 1.0)
-        A person's apparent body height (field units), uniform per person and episode.
-    face_miss, landmark_miss : float
-        Probabilities that the detector misses a whole face, or any one landmark, at a step.
-    speech_start, speech_stop : float
-        Markov chain of a speaker's status: silent → speaking, speaking → silent.
-    ssl_miss, false_speech : float
-        The speech detector misses a speaking person; reports a source tied to nobody.
+    people : PeopleConfig, optional
+        How people move and speak (Algorithm 3, A.1); the defaults by default.
+    perception : PerceptionConfig, optional
+        The grids and the detectors' misses (§3.3, A.1); ``PerceptionConfig(landmarks="face")``
+        observes only the face landmarks (the dashed curves of Fig. 3.5).
     seed : int, optional
         Seed used by the first :meth:`reset` without one.
     """
@@ -118,90 +111,32 @@ class SimulatedGazeEnv(VectorEnv):
         reward: str = "face",
         alpha: float | None = None,
         episode_steps: int = 100,
-        landmarks: str = "body",
-        grid: tuple[int, int] = geo.GRID,
-        audio_grid: tuple[int, int] = geo.GRID,
-        max_persons: int = 3,
-        xi: float = geo.XI,
-        dt: float = 0.05,
-        velocity_std: float = 0.2,
-        max_speed: float = 1.0,
-        tau: float = 0.75,
-        pose_candidates: int = 10,
-        n_poses: int = 2000,
-        pose_seed: int = 0,
-        size_range: tuple[float, float] = (0.5, 1.0),
-        face_miss: float = 0.1,
-        landmark_miss: float = 0.05,
-        speech_start: float = 0.15,
-        speech_stop: float = 0.15,
-        ssl_miss: float = 0.1,
-        false_speech: float = 0.05,
+        *,
+        people: PeopleConfig | None = None,
+        perception: PerceptionConfig | None = None,
         seed: int | None = None,
     ) -> None:
-        if int(n_envs) < 1:
-            raise ValueError(f"n_envs must be >= 1, got {n_envs}")
-        if reward not in REWARDS:
-            raise ValueError(f"reward must be one of {REWARDS}, got {reward!r}")
-        if landmarks not in LANDMARK_MODES:
-            raise ValueError(f"landmarks must be one of {LANDMARK_MODES}, got {landmarks!r}")
-        if alpha is None:
-            alpha = 0.0 if reward == "face" else SPEAKER_ALPHA
-        if alpha < 0 or (reward == "face" and alpha != 0):
-            raise ValueError(f"alpha must be 0 for reward='face' and >= 0 otherwise, got {alpha}")
-        if int(episode_steps) < 1:
-            raise ValueError(f"episode_steps must be >= 1, got {episode_steps}")
-        if int(max_persons) < 1:
-            raise ValueError(f"max_persons must be >= 1, got {max_persons}")
-        for name, value in (
-            ("face_miss", face_miss),
-            ("landmark_miss", landmark_miss),
-            ("speech_start", speech_start),
-            ("speech_stop", speech_stop),
-            ("ssl_miss", ssl_miss),
-            ("false_speech", false_speech),
-        ):
-            if not 0.0 <= value <= 1.0:
-                raise ValueError(f"{name} must be a probability in [0, 1], got {value}")
-        if xi < 1.0:
-            raise ValueError(f"xi must be >= 1 (people's field contains the reach), got {xi}")
-        if min(*grid, *audio_grid) < 1:
-            raise ValueError(f"grid sizes must be positive, got {grid} and {audio_grid}")
-        self.num_envs = int(n_envs)
+        self.num_envs = check_int(n_envs, "n_envs", low=1)
+        self.alpha = speaker_weight(reward, alpha)
         self.reward_kind = reward
-        self.alpha = float(alpha)
-        self.episode_steps = int(episode_steps)
-        self.landmarks = landmarks
-        self.grid = tuple(int(g) for g in grid)
-        self.audio_grid = tuple(int(g) for g in audio_grid)
-        self.max_persons = int(max_persons)
-        self.xi, self.dt, self.velocity_std = float(xi), float(dt), float(velocity_std)
-        self.max_speed, self.tau = float(max_speed), float(tau)
-        self.pose_candidates = int(pose_candidates)
-        self.size_range = tuple(float(s) for s in size_range)
-        self.face_miss, self.landmark_miss = float(face_miss), float(landmark_miss)
-        self.speech_start, self.speech_stop = float(speech_start), float(speech_stop)
-        self.ssl_miss, self.false_speech = float(ssl_miss), float(false_speech)
+        self.episode_steps = check_int(episode_steps, "episode_steps", low=1)
+        self.people = _config(people, PeopleConfig, "people")
+        self.perception = _config(perception, PerceptionConfig, "perception")
         self.view_half = geo.VIEW_HALF.copy()
         self.step_size = geo.STEP.copy()
         self._deltas = geo.action_deltas(self.step_size)
-        self.poses, self._pose_dist = distance_matrix(n_poses, pose_seed)
+        self.poses, self._pose_dist = distance_matrix(self.people.n_poses, self.people.pose_seed)
         self._pose_coords = self.poses.coords.astype(np.float64)
         observable = np.ones(geo.J, dtype=bool)
-        if landmarks == "face":
+        if self.perception.landmarks == "face":
             observable[list(geo.LIMBS)] = False
         self._observable = observable
         self._face = np.zeros(geo.J, dtype=bool)
         self._face[list(geo.FACE)] = True
 
-        self.single_observation_space = spaces.Dict(
-            {
-                "motor": spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32),
-                "visual": spaces.MultiBinary((*self.grid, geo.J)),
-                "audio": spaces.MultiBinary(self.audio_grid),
-            }
+        self.single_observation_space, self.single_action_space = gaze_spaces(
+            self.perception.grid, self.perception.audio_grid
         )
-        self.single_action_space = spaces.Discrete(len(geo.ACTIONS))
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self._seed = seed
@@ -213,7 +148,7 @@ class SimulatedGazeEnv(VectorEnv):
     # state
 
     def _allocate(self) -> None:
-        n, p = self.num_envs, self.max_persons
+        n, p = self.num_envs, self.people.max_persons
         self.theta = np.zeros((n, 2))
         self.t = np.zeros(n, dtype=np.int64)
         self.active = np.zeros((n, p), dtype=bool)
@@ -232,13 +167,13 @@ class SimulatedGazeEnv(VectorEnv):
         idx = np.flatnonzero(mask)
         if len(idx) == 0:
             return
-        rng, m, p = self._rng, len(idx), self.max_persons
+        rng, m, p = self._rng, len(idx), self.people.max_persons
         count = rng.integers(1, p + 1, size=m)
         active = np.arange(p)[None, :] < count[:, None]
         self.active[idx] = active
         self.head[idx] = rng.uniform(-1.0, 1.0, size=(m, p, 2))
-        self.velocity[idx] = _signed_uniform(rng, (m, p, 2))
-        self.size[idx] = rng.uniform(*self.size_range, size=(m, p))
+        self.velocity[idx] = signed_uniform(rng, (m, p, 2))
+        self.size[idx] = rng.uniform(*self.people.size_range, size=(m, p))
         self.pose[idx] = rng.integers(0, len(self.poses), size=(m, p))
         self.seen[idx] = False
         # speech: nobody, one or two speakers, drawn among the episode's people (A.1)
@@ -273,73 +208,70 @@ class SimulatedGazeEnv(VectorEnv):
 
     def _move_people(self) -> None:
         """Algorithm 3, one step, with A.1's probabilities of moving."""
-        rng, n, p = self._rng, self.num_envs, self.max_persons
-        in_view = geo.in_view(self.head, self.theta[:, None, :], self.view_half)
-        self.seen |= in_view & self.active
-        far = np.linalg.norm(self.head - self.theta[:, None, :], axis=2) > self.tau
-        unreachable = (np.abs(self.head) > 1.0).any(axis=2)
-        prob = np.where(
-            in_view,
-            P_MOVE_IN_VIEW,
-            np.where(unreachable, P_MOVE_NEAR, np.where(far, P_MOVE_FAR, P_MOVE_NEAR)),
+        rng, n, cfg = self._rng, self.num_envs, self.people
+        p = cfg.max_persons
+        in_view = geo.in_view(self.head, self.theta[:, None, :], self.view_half) & self.active
+        self.seen |= in_view
+        prob = move_probabilities(
+            self.seen & self.active, in_view, self.head, self.theta[:, None, :], cfg.tau
         )
-        prob = np.where(self.seen & self.active, prob, 0.0)
         move = rng.random((n, p)) < prob
-        noise = rng.normal(0.0, self.velocity_std, size=(n, p, 2))
-        velocity = np.clip(self.velocity + noise, -self.max_speed, self.max_speed)
-        new = self.head + self.dt * velocity
+        noise = rng.normal(0.0, cfg.velocity_std, size=(n, p, 2))
+        velocity = np.clip(self.velocity + noise, -cfg.max_speed, cfg.max_speed)
+        new = self.head + cfg.dt * velocity
         # leaving sideways: wrap around (same velocity) or turn back, equal chance
-        out_u = np.abs(new[..., 0]) > self.xi
+        out_u = np.abs(new[..., 0]) > cfg.xi
         wrap = out_u & (rng.random((n, p)) < 0.5)
         back = out_u & ~wrap
-        new[..., 0] = np.where(wrap, -np.sign(new[..., 0]) * self.xi, new[..., 0])
+        new[..., 0] = np.where(wrap, -np.sign(new[..., 0]) * cfg.xi, new[..., 0])
         new[..., 0] = np.where(back, self.head[..., 0], new[..., 0])
         velocity[..., 0] = np.where(back, -velocity[..., 0], velocity[..., 0])
         # leaving vertically: turn back
-        out_v = np.abs(new[..., 1]) > self.xi
+        out_v = np.abs(new[..., 1]) > cfg.xi
         new[..., 1] = np.where(out_v, self.head[..., 1], new[..., 1])
         velocity[..., 1] = np.where(out_v, -velocity[..., 1], velocity[..., 1])
-        stay_velocity = _signed_uniform(rng, (n, p, 2))
+        stay_velocity = signed_uniform(rng, (n, p, 2))
         self.head = np.where(move[..., None], new, self.head)
         self.velocity = np.where(move[..., None], velocity, stay_velocity)
         # pose continuity: the closest (eq. A.1) of M random poses
-        cand = rng.integers(0, len(self.poses), size=(n, p, self.pose_candidates))
+        cand = rng.integers(0, len(self.poses), size=(n, p, cfg.pose_candidates))
         d = self._pose_dist[self.pose[..., None], cand]
         self.pose = np.take_along_axis(cand, d.argmin(axis=2)[..., None], axis=2)[..., 0]
 
     def _update_speech(self) -> None:
-        rng = self._rng
-        u = rng.random(self.speaking.shape)
+        """A.1's Markov chain of each speaker's status."""
+        u = self._rng.random(self.speaking.shape)
         self.speaking = self.speaker & np.where(
-            self.speaking, u >= self.speech_stop, u < self.speech_start
+            self.speaking, u >= self.people.speech_stop, u < self.people.speech_start
         )
 
     def _observe(self):
         """O_t, F_t, N_t and Σ_t for every environment."""
-        rng, n, p = self._rng, self.num_envs, self.max_persons
+        rng, n, p = self._rng, self.num_envs, self.people.max_persons
+        sense = self.perception
         points = self._landmark_positions()
         visible = self.poses.visible[self.pose] & self.active[..., None] & self._observable
         inside = geo.in_view(points, self.theta[:, None, None, :], self.view_half)
-        kept = rng.random((n, p, geo.J)) >= self.landmark_miss
-        face_kept = rng.random((n, p)) >= self.face_miss
+        kept = rng.random((n, p, geo.J)) >= sense.landmark_miss
+        face_kept = rng.random((n, p)) >= sense.face_miss
         kept &= ~self._face | face_kept[..., None]
         det = visible & inside & kept
         self.detected = det
-        k, l = geo.view_cells(points, self.theta[:, None, None, :], self.grid, self.view_half)  # noqa: E741
-        visual = np.zeros((n, *self.grid, geo.J), dtype=np.int8)
+        k, l = geo.view_cells(points, self.theta[:, None, None, :], sense.grid, self.view_half)  # noqa: E741
+        visual = np.zeros((n, *sense.grid, geo.J), dtype=np.int8)
         e, q, j = np.nonzero(det)
         visual[e, k[e, q, j], l[e, q, j], j] = 1
         faces = (det & self._face).any(axis=2).sum(axis=1)
         persons = det.any(axis=2).sum(axis=1)
         # speech sources: the speaking people heard, then one false source tied to nobody
-        heard = self.speaking & (rng.random((n, p)) >= self.ssl_miss)
+        heard = self.speaking & (rng.random((n, p)) >= sense.ssl_miss)
         heard &= np.abs(self.head[..., 0]) <= 1.0  # the acoustic field is the reach
-        false = rng.random(n) < self.false_speech
+        false = rng.random(n) < sense.false_speech
         sources = np.concatenate([self.head, rng.uniform(-1.0, 1.0, size=(n, 1, 2))], axis=1)
         on = np.concatenate([heard, false[:, None]], axis=1)
         self.sources = np.where(on[..., None], sources, np.nan)
-        audio = np.zeros((n, *self.audio_grid), dtype=np.int8)
-        col, _ = geo.audio_columns(sources[..., 0], self.audio_grid[0])
+        audio = np.zeros((n, *sense.audio_grid), dtype=np.int8)
+        col, _ = geo.audio_columns(sources[..., 0], sense.audio_grid[0])
         e, s = np.nonzero(on)
         audio[e, col[e, s], :] = 1
         speaker_in_view = (on & geo.in_view(sources, self.theta[:, None, :], self.view_half)).any(
@@ -420,7 +352,7 @@ class SimulatedGazeEnv(VectorEnv):
             "heads": self.head[i][a].copy(),
             "speaking": self.speaking[i][a].copy(),
             "sources": self.sources[i][~np.isnan(self.sources[i][:, 0])],
-            "xi": self.xi,
+            "xi": self.people.xi,
             "t": int(self.t[i]),
         }
 
@@ -428,16 +360,25 @@ class SimulatedGazeEnv(VectorEnv):
 class SingleGazeEnv(gym.Env):
     """One simulated environment as a :class:`gymnasium.Env` (passes ``check_env``).
 
-    Takes :class:`SimulatedGazeEnv`'s keyword arguments (``n_envs`` excepted). The episode
-    truncates after ``episode_steps`` steps; call :meth:`reset` then (no autoreset).
+    Takes :class:`SimulatedGazeEnv`'s arguments but ``n_envs``. The episode truncates after
+    ``episode_steps`` steps; call :meth:`reset` then (no autoreset).
     """
 
     metadata: ClassVar[dict] = {"render_modes": []}
 
-    def __init__(self, **kwargs) -> None:
-        if "n_envs" in kwargs:
-            raise TypeError("SingleGazeEnv is one environment: do not pass n_envs")
-        self._vec = SimulatedGazeEnv(n_envs=1, **kwargs)
+    def __init__(
+        self,
+        reward: str = "face",
+        alpha: float | None = None,
+        episode_steps: int = 100,
+        *,
+        people: PeopleConfig | None = None,
+        perception: PerceptionConfig | None = None,
+        seed: int | None = None,
+    ) -> None:
+        self._vec = SimulatedGazeEnv(
+            1, reward, alpha, episode_steps, people=people, perception=perception, seed=seed
+        )
         self.observation_space = self._vec.single_observation_space
         self.action_space = self._vec.single_action_space
 
@@ -451,6 +392,7 @@ class SingleGazeEnv(gym.Env):
         return {k: v[0] for k, v in tree.items()}
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        """Start a new episode; ``seed`` reseeds the environment's generator."""
         super().reset(seed=seed)
         self._vec._rng = self.np_random
         self._vec._reset_envs(np.ones(1, dtype=bool))
@@ -458,6 +400,7 @@ class SingleGazeEnv(gym.Env):
         return self._first(obs), self._first(info)
 
     def step(self, action):
+        """Move the head by one step of ``action``, then advance the world."""
         if not self.action_space.contains(action):
             raise ValueError(f"action must be in {self.action_space}, got {action!r}")
         vec = self._vec
@@ -479,12 +422,3 @@ class SingleGazeEnv(gym.Env):
         vec.t += 1
         truncated = bool(vec.t[0] >= vec.episode_steps)
         return self._first(obs), reward, False, truncated, self._first(info)
-
-
-#: The simulator's default settings by argument name (e.g. ``"speech_start"``), for the scenes
-#: that carry part 1's models over (:mod:`~hri_workbench.gaze.nao`).
-SIMULATOR_DEFAULTS = {
-    name: par.default
-    for name, par in inspect.signature(SimulatedGazeEnv.__init__).parameters.items()
-    if par.default is not inspect.Parameter.empty
-}

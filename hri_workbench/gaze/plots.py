@@ -1,16 +1,25 @@
-"""Drawings of the simulated environment: the fields of Fig. A.1 and episodes as in Fig. 3.3.
+"""The figures of notebook 03: episodes of the simulated environment (Fig. A.1's fields, as in
+Fig. 3.3), the training curves of Figs. 3.4 and 3.5, the α of eq. (3.1), the NAO camera.
 
 :func:`draw_frame` draws one :meth:`~.env.SimulatedGazeEnv.snapshot`: the people's field
 [−ξ, ξ]² (black), the reachable field [−1, 1]² (blue), the camera's view F_t (red), each
 person's skeleton (detected landmarks filled, the others hollow; faces larger), speakers ringed
 and the detected speech sources as circles at the top of their audio column. :func:`record`
 runs a policy and keeps the snapshots; :func:`frame_strip` and :func:`animate` show them.
+:func:`training_curves` (Fig. 3.4) and :func:`landmark_curves` (Fig. 3.5) plot the mean reward
+during training over runs, :func:`speaker_weight_bars` the reward F + α Σ for an α,
+:func:`camera_strip` the NAO head camera's images of an episode (Fig. 3.7).
 """
 
 from __future__ import annotations
 
+import matplotlib.patches as mpatches
+import matplotlib.pyplot as plt
 import numpy as np
+import pandas as pd
+from matplotlib.animation import FuncAnimation
 
+from .contract import REWARDS
 from .geometry import FACE
 
 # the skeleton's bones in the COCO order of geometry.LANDMARKS
@@ -23,8 +32,6 @@ PERSON_COLOURS = ("tab:orange", "tab:green", "tab:purple")
 
 def draw_frame(ax, snap: dict, title: str | None = None):
     """Draw one snapshot on ``ax`` (a matplotlib Axes); returns ``ax``."""
-    import matplotlib.patches as mpatches
-
     ax.clear()
     xi = snap["xi"]
     ax.add_patch(mpatches.Rectangle((-xi, -xi), 2 * xi, 2 * xi, fill=False, ec="black", lw=1))
@@ -85,8 +92,6 @@ def record(env, policy=None, steps: int = 40, seed: int = 0, speed: str = "equal
 
 def frame_strip(frames: list, every: int = 5, columns: int = 6):
     """A row of frames (Fig. 3.3); returns the matplotlib Figure."""
-    import matplotlib.pyplot as plt
-
     chosen = frames[::every][:columns]
     fig, axes = plt.subplots(1, len(chosen), figsize=(2.2 * len(chosen), 2.4))
     for ax, snap in zip(np.atleast_1d(axes), chosen, strict=True):
@@ -97,9 +102,6 @@ def frame_strip(frames: list, every: int = 5, columns: int = 6):
 
 def animate(frames: list, interval: int = 200):
     """A matplotlib ``FuncAnimation`` of the frames (show it with ``.to_jshtml()``)."""
-    import matplotlib.pyplot as plt
-    from matplotlib.animation import FuncAnimation
-
     fig, ax = plt.subplots(figsize=(4, 4))
 
     def update(i):
@@ -110,3 +112,76 @@ def animate(frames: list, interval: int = 200):
     anim = FuncAnimation(fig, update, frames=len(frames), interval=interval, blit=False)
     plt.close(fig)
     return anim
+
+
+def _mean_curve(runs) -> pd.Series:
+    """The mean over runs of the training reward (:attr:`~.dqn.Agent.history`), by step."""
+    curves = pd.concat([r.agent.history.set_index("step")["reward"] for r in runs], axis=1)
+    return curves.mean(axis=1)
+
+
+def training_curves(runs):
+    """Fig. 3.4: the mean reward per step during training of every network, one panel per
+    reward (``runs``: :func:`~.chapter3.run_table_3_4`'s :class:`~.runs.Runs`); returns the
+    Figure."""
+    fig, axes = plt.subplots(1, len(REWARDS), figsize=(10, 3.2), sharex=True)
+    for ax, reward in zip(axes, REWARDS, strict=True):
+        for settings, trained in runs:
+            if settings["reward"] == reward:
+                curve = _mean_curve(trained)
+                ax.plot(curve.index, curve.to_numpy(), label=settings["net"])
+        ax.set_title(f"Fig. 3.4: {reward} reward during training")
+        ax.set_xlabel("environment steps")
+        ax.set_ylabel("mean reward per step")
+    axes[0].legend()
+    return fig
+
+
+def landmark_curves(runs):
+    """Fig. 3.5: LFNet's training curves with full-body landmarks (solid) and faces only
+    (dashed), per reward (``runs``: :func:`~.chapter3.run_figure_3_5`'s); returns the Figure."""
+    fig, ax = plt.subplots(figsize=(6, 3.2))
+    for settings, trained in runs:
+        landmarks, reward = settings.get("landmarks", "body"), settings["reward"]
+        curve = _mean_curve(trained)
+        ax.plot(
+            curve.index,
+            curve.to_numpy(),
+            ls="-" if landmarks == "body" else "--",
+            color="tab:blue" if reward == "face" else "tab:red",
+            label=f"{reward} reward, {landmarks}",
+        )
+    ax.set_xlabel("environment steps")
+    ax.set_ylabel("mean reward per step")
+    ax.set_title("Fig. 3.5: full-body landmarks (solid) vs faces only (dashed)")
+    ax.legend(fontsize=8)
+    return fig
+
+
+def speaker_weight_bars(terms: dict, alpha: float = 1.0):
+    """The reward F + α Σ of eq. (3.1) per policy, stacked, from the terms each achieved
+    (:func:`~.chapter3.speaker_terms`); returns the Figure."""
+    names = list(terms)
+    faces = np.array([terms[n][0] for n in names])
+    speaker = np.array([terms[n][1] for n in names])
+    fig, ax = plt.subplots(figsize=(5, 2.8))
+    ax.bar(names, faces, label="faces F")
+    ax.bar(names, alpha * speaker, bottom=faces, label="α · speaker in view Σ")
+    ax.set_ylabel("mean reward per step")
+    ax.set_title(f"R = F + {alpha:.2f} Σ (eq. 3.1)")
+    ax.legend(fontsize=8)
+    return fig
+
+
+def camera_strip(recording: dict, count: int = 6):
+    """``count`` of a recorded NAO episode's head-camera images, evenly spread, with their
+    scene times (Fig. 3.7; ``recording`` from :func:`~.chapter3.run_transfer`); returns the
+    Figure."""
+    images, frames = recording["images"], recording["frames"]
+    picks = np.linspace(0, len(images) - 1, count).astype(int)
+    fig, axes = plt.subplots(1, len(picks), figsize=(2.4 * len(picks), 2.1))
+    for ax, i in zip(np.atleast_1d(axes), picks, strict=True):
+        ax.imshow(images[i])
+        ax.set_title(f"t = {frames[i]['time']:.1f} s", fontsize=8)
+        ax.axis("off")
+    return fig

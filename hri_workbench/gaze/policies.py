@@ -1,4 +1,4 @@
-"""Handcrafted gaze policies of Table 3.5 (§3.6.5) and their evaluation loop.
+"""Handcrafted gaze policies of Table 3.5 (§3.6.5).
 
 §3.6.5 compares the learned policy (*LFNet*) with two handcrafted strategies of the state of
 the art, each reported under two head-speed assumptions:
@@ -34,12 +34,12 @@ accepted for interface compatibility and never read. A face is a detection in a
 All policies are vectorised over a leading ``n_envs`` axis and keep per-environment memory,
 cleared with :meth:`HandcraftedPolicy.reset` (all) or :meth:`HandcraftedPolicy.reset_done`
 (the environments whose episode ended). A policy's memory is updated by each call of
-``target``/``act``/``act_target``: call exactly one of them per environment step.
+``target``/``act``/``act_target``: call exactly one of them per environment step. They follow
+the policy protocol of :func:`~.evaluation.evaluate`, which runs them as it runs the agents
+(``evaluate_policy`` and ``EvaluationResult``, its former names, are kept here).
 """
 
 from __future__ import annotations
-
-from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -55,6 +55,8 @@ from .geometry import (
     audio_columns,
     cell_centres,
 )
+from .evaluation import Evaluation as EvaluationResult
+from .evaluation import evaluate as evaluate_policy
 
 __all__ = [
     "HANDCRAFTED",
@@ -462,120 +464,3 @@ HANDCRAFTED = {
     "Bennewitz": BennewitzPolicy,
 }
 """The handcrafted policies of Table 3.5, by row name: ``HANDCRAFTED[name](seed=...)``."""
-
-
-# --------------------------------------------------------------------------------------------
-# Evaluation
-# --------------------------------------------------------------------------------------------
-
-
-@dataclass
-class EvaluationResult:
-    """Means per step (over all environments and steps) of a policy's run (Table 3.5's
-    numbers are mean rewards per step, R_t of eq. 3.1 with the environment's reward)."""
-
-    policy: str
-    speed: str
-    steps: int
-    n_envs: int
-    reward: float
-    faces: float
-    speaker_in_view: float
-    episodes: int  # episodes that ended during the run
-    reward_per_env: np.ndarray = field(repr=False)
-    faces_per_env: np.ndarray = field(repr=False)
-    speaker_per_env: np.ndarray = field(repr=False)
-    rewards: np.ndarray = field(repr=False, default=None)  # (steps, n_envs): R_t per step
-
-    def as_dict(self) -> dict:
-        return {
-            "policy": self.policy,
-            "speed": self.speed,
-            "steps": self.steps,
-            "n_envs": self.n_envs,
-            "reward": self.reward,
-            "faces": self.faces,
-            "speaker_in_view": self.speaker_in_view,
-            "episodes": self.episodes,
-        }
-
-
-def evaluate_policy(
-    policy: HandcraftedPolicy,
-    env,
-    steps: int,
-    seed: int | None = 0,
-    speed: str = "equal",
-    progress: bool = False,
-) -> EvaluationResult:
-    """Run ``policy`` on the vector ``env`` for ``steps`` vector steps (Table 3.5 protocol).
-
-    Parameters
-    ----------
-    policy : HandcraftedPolicy
-        Any object with ``reset(obs)``, ``reset_done(mask, obs)``, ``act`` and ``act_target``.
-    env : SimulatedGazeEnv
-        A vector environment (``reset``, ``step``, ``step_to``) that resets its ended episodes
-        in the same step and marks them in ``info["_final_obs"]`` (the gaze contract).
-    steps : int
-        Vector steps: ``steps * env.num_envs`` transitions in all.
-    seed : int, optional
-        Seed of ``env.reset`` (the policy keeps its own generator).
-    speed : {"equal", "infinite"}
-        *equal*: ``env.step(policy.act(obs))``; *infinite*: ``env.step_to(policy.act_target(obs))``
-        (§3.6.5).
-    progress : bool
-        Show a ``tqdm.auto`` progress bar.
-
-    Returns
-    -------
-    EvaluationResult
-        Mean reward, faces and speaker-in-view per step; ``rewards`` keeps every R_t,
-        shape (steps, n_envs), as :func:`~.dqn.evaluate` does.
-    """
-    if speed not in ("equal", "infinite"):
-        raise ValueError(f"speed must be 'equal' or 'infinite', got {speed!r}")
-    obs, info = env.reset(seed=seed)
-    policy.reset(obs)
-    n = _theta(obs).shape[0]
-    reward = np.zeros(n)
-    rewards = np.zeros((steps, n))
-    faces = np.zeros(n)
-    speaker = np.zeros(n)
-    episodes = 0
-    iterator = range(steps)
-    if progress:
-        from tqdm.auto import tqdm
-
-        iterator = tqdm(iterator, desc=f"{getattr(policy, 'name', 'policy')} ({speed})")
-    for i in iterator:
-        if speed == "equal":
-            obs, r, terminated, truncated, info = env.step(policy.act(obs))
-        else:
-            obs, r, terminated, truncated, info = env.step_to(policy.act_target(obs))
-        rewards[i] = r
-        reward += np.asarray(r, dtype=np.float64)
-        faces += np.asarray(info["faces"], dtype=np.float64)
-        speaker += np.asarray(info["speaker_in_view"], dtype=np.float64)
-        done = info.get("_final_obs")
-        if done is None:
-            done = np.logical_or(terminated, truncated)
-        done = np.asarray(done, dtype=bool)
-        if done.any():
-            episodes += int(done.sum())
-            policy.reset_done(done, obs)
-    denom = max(steps, 1)
-    return EvaluationResult(
-        policy=getattr(policy, "name", type(policy).__name__),
-        speed=speed,
-        steps=steps,
-        n_envs=n,
-        reward=float(reward.sum() / (denom * n)),
-        faces=float(faces.sum() / (denom * n)),
-        speaker_in_view=float(speaker.sum() / (denom * n)),
-        episodes=episodes,
-        reward_per_env=reward / denom,
-        faces_per_env=faces / denom,
-        speaker_per_env=speaker / denom,
-        rewards=rewards,
-    )

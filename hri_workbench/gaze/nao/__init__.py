@@ -3,7 +3,9 @@
 :mod:`.robot` (NAO as a URDF of primitive shapes, its head camera and microphones),
 :mod:`.people` (articulated people moving by Algorithm 3 on the floor), :mod:`.env`
 (``NaoGazeEnv``: perception and the gaze task with part 1's spaces) and :mod:`.viewer` (the
-meshcat mirror and its HTML export). Submodules load on first use.
+meshcat mirror of :mod:`.scene_frames`, with its server :mod:`.meshcat_server`, animations
+:mod:`.recording`, HTML export :mod:`.html_export` and a demonstration scene :mod:`.demo`).
+Submodules load on first use.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ _EXPORTS = {
     "NaoVectorEnv": "env",
     "NaoRobot": "robot",
     "Crowd": "people",
+    "CrowdConfig": "people",
     "Viewer": "viewer",
 }
 

@@ -10,8 +10,9 @@ thesis's pose detector (ref. [18]) and sound-source localisation (ref. [103]):
   (pinhole, 640 × 480, :meth:`~.robot.NaoRobot.project`); it is detected when it falls in the
   image, in front of the camera, is not occluded (one ``rayTestBatch`` from the camera, a
   person's own limbs and head hiding their far side), and is not missed at random (a whole face
-  with probability ``face_miss``, any landmark with ``landmark_miss``: part 1's defaults). The
-  image's 7 × 5 cells are the visual grid;
+  with probability ``face_miss``, any landmark with ``landmark_miss``: part 1's
+  :class:`~hri_workbench.gaze.config.PerceptionConfig`). The image's K × L = 7 × 5 cells are
+  the visual grid;
 * **speech**: the azimuth of each speaking person's head relative to the robot's body (fixed
   while the head turns) plus 𝒩(0, 10°) noise, missed with probability ``ssl_miss``, and a false
   source (at a random azimuth in the acoustic field and a random height) with probability
@@ -20,7 +21,7 @@ thesis's pose detector (ref. [18]) and sound-source localisation (ref. [103]):
   image (a person's source is their head).
 
 Observation and action spaces are exactly :class:`~hri_workbench.gaze.env.SimulatedGazeEnv`'s
-(θ = (−HeadYaw, −HeadPitch) / 90° in field units; HeadYaw limited to the 180° motor field of
+(:func:`~hri_workbench.gaze.contract.gaze_spaces`; θ = (−HeadYaw, −HeadPitch) / 90° in field units; HeadYaw limited to the 180° motor field of
 §3.6.3, HeadPitch to NAO's limits), so an agent trained in part 1 runs unchanged. An action
 turns HeadYaw by 0.15 rad or HeadPitch by 0.10 rad (§3.6.3); one step is 0.3 s of scene time.
 :meth:`NaoGazeEnv.as_vector` wraps the environment in the one-environment vector API that
@@ -37,10 +38,15 @@ import pybullet as p
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
+from hri_workbench.data.humanoid import visible_from
+
+from ...validation import check_choice, check_int, check_real
 from .. import geometry as geo
-from ..env import SIMULATOR_DEFAULTS, SPEAKER_ALPHA, SimulatedGazeEnv
-from .people import STEP_SECONDS, Crowd
+from ..config import PerceptionConfig
+from ..contract import SPEAKER_ALPHA, gaze_spaces, speaker_weight
+from .people import STEP_SECONDS, Crowd, CrowdConfig
 from .robot import HEAD_PITCH_LIMITS, IMAGE_SIZE, NaoRobot
+from .scene_frames import shapes_from_pybullet
 
 YAW_LIMIT = np.pi / 2  # the 180° motor field of §3.6.3
 AZIMUTH_NOISE = np.radians(10.0)  # the speech localisation's error
@@ -53,16 +59,17 @@ class NaoGazeEnv(gym.Env):
     ----------
     reward : {"face", "speaker"}
     alpha : float, optional
-        Default 0 for "face", :data:`~hri_workbench.gaze.env.SPEAKER_ALPHA` for "speaker".
+        Default 0 for "face", :data:`~hri_workbench.gaze.contract.SPEAKER_ALPHA` for "speaker".
     episode_steps : int, default 100
     render_mode : {"rgb_array", None}
         ``render()`` returns the head camera's 640 × 480 image with the detected landmarks.
-    face_miss, landmark_miss, ssl_miss, false_speech : float, optional
-        Perception's miss and false-detection rates (part 1's defaults).
+    perception : PerceptionConfig, optional
+        The grids, the landmarks observed and perception's miss and false-detection rates:
+        part 1's by default.
     azimuth_noise : float
         Standard deviation (rad) of the speech direction, default 10°.
-    crowd_kwargs : dict, optional
-        Passed to :class:`~.people.Crowd`.
+    crowd : CrowdConfig, optional
+        How the people move (:class:`~.people.Crowd`).
     """
 
     metadata: ClassVar[dict] = {"render_modes": ["rgb_array"], "render_fps": 1 / STEP_SECONDS}
@@ -73,40 +80,27 @@ class NaoGazeEnv(gym.Env):
         alpha: float | None = None,
         episode_steps: int = 100,
         render_mode: str | None = None,
-        face_miss: float | None = None,
-        landmark_miss: float | None = None,
-        ssl_miss: float | None = None,
-        false_speech: float | None = None,
+        *,
+        perception: PerceptionConfig | None = None,
         azimuth_noise: float = AZIMUTH_NOISE,
-        crowd_kwargs: dict | None = None,
+        crowd: CrowdConfig | None = None,
     ) -> None:
-        # the spaces, and the argument checks, are part 1's
-        ref = SimulatedGazeEnv(n_envs=1, reward=reward, alpha=alpha, episode_steps=episode_steps)
-        self.observation_space = ref.single_observation_space
-        self.action_space = ref.single_action_space
-        self.alpha = ref.alpha
+        if perception is not None and not isinstance(perception, PerceptionConfig):
+            raise TypeError(f"perception must be a PerceptionConfig, got {type(perception)}")
+        self.perception = PerceptionConfig() if perception is None else perception
+        self.observation_space, self.action_space = gaze_spaces(
+            self.perception.grid, self.perception.audio_grid
+        )
+        self.alpha = speaker_weight(reward, alpha)
         self.reward_kind = reward
-        self.episode_steps = int(episode_steps)
-        if render_mode not in (None, "rgb_array"):
-            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
-        self.render_mode = render_mode
-        rates = {
-            k: SIMULATOR_DEFAULTS[k]
-            for k in ("face_miss", "landmark_miss", "ssl_miss", "false_speech")
-        }
-        given = {
-            "face_miss": face_miss,
-            "landmark_miss": landmark_miss,
-            "ssl_miss": ssl_miss,
-            "false_speech": false_speech,
-        }
-        for k, v in given.items():
-            if v is not None:
-                if not 0.0 <= v <= 1.0:
-                    raise ValueError(f"{k} must be a probability in [0, 1], got {v}")
-                rates[k] = float(v)
-        self.rates = rates
-        self.azimuth_noise = float(azimuth_noise)
+        self.episode_steps = check_int(episode_steps, "episode_steps", low=1)
+        self.render_mode = check_choice(render_mode, "render_mode", (None, "rgb_array"))
+        self.azimuth_noise = check_real(azimuth_noise, "azimuth_noise", low=0.0)
+        self._observable = np.ones(geo.J, dtype=bool)
+        if self.perception.landmarks == "face":
+            self._observable[list(geo.LIMBS)] = False
+        self._face = np.zeros(geo.J, dtype=bool)
+        self._face[list(geo.FACE)] = True
         self.client = p.connect(p.DIRECT)
         floor = p.createCollisionShape(
             p.GEOM_BOX, halfExtents=[6, 6, 0.01], physicsClientId=self.client
@@ -119,7 +113,7 @@ class NaoGazeEnv(gym.Env):
             0, floor, floor_vis, basePosition=[0, 0, -0.01], physicsClientId=self.client
         )
         self.robot = NaoRobot(self.client)
-        self.crowd = Crowd(self.client, **(crowd_kwargs or {}))
+        self.crowd = Crowd(self.client, crowd)
         self.t = 0
         self._detected = np.zeros((0, geo.J), dtype=bool)
         self._pixels = np.zeros((0, geo.J, 2))
@@ -162,8 +156,6 @@ class NaoGazeEnv(gym.Env):
         inside = self.robot.in_image(px, depth)
         visible = np.zeros(len(flat), dtype=bool)
         if inside.any():
-            from hri_workbench.data.humanoid import visible_from
-
             cam, _ = self.robot.camera_pose()
             tol = self.crowd.landmark_depths().reshape(-1) + 0.02
             owner = np.repeat(self.crowd.body_ids, geo.J)
@@ -171,44 +163,51 @@ class NaoGazeEnv(gym.Env):
             visible[idx] = visible_from(self.client, cam, flat[idx], tol[idx], owner[idx])
         return visible.reshape(n, geo.J), px.reshape(n, geo.J, 2)
 
-    def _observe(self):
-        rng = self.np_random
-        rates = self.rates
-        seen, px = self._landmark_visibility()
+    def _visual(self, seen: np.ndarray, px: np.ndarray):
+        """The detections (n, J) after the random misses, and the visual grid V_t."""
+        rng, sense = self.np_random, self.perception
         n = len(seen)
-        face = np.zeros(geo.J, dtype=bool)
-        face[list(geo.FACE)] = True
-        kept = rng.random((n, geo.J)) >= rates["landmark_miss"]
-        face_kept = rng.random(n) >= rates["face_miss"]
-        kept &= ~face | face_kept[:, None]
-        det = seen & kept
-        w, h = IMAGE_SIZE
-        k = np.clip((px[..., 0] / w * geo.GRID[0]).astype(int), 0, geo.GRID[0] - 1)
-        l = np.clip((px[..., 1] / h * geo.GRID[1]).astype(int), 0, geo.GRID[1] - 1)  # noqa: E741
-        visual = np.zeros((*geo.GRID, geo.J), dtype=np.int8)
+        kept = rng.random((n, geo.J)) >= sense.landmark_miss
+        face_kept = rng.random(n) >= sense.face_miss
+        kept &= ~self._face | face_kept[:, None]
+        det = seen & kept & self._observable
+        (columns, rows), (w, h) = sense.grid, IMAGE_SIZE
+        k = np.clip((px[..., 0] / w * columns).astype(int), 0, columns - 1)
+        l = np.clip((px[..., 1] / h * rows).astype(int), 0, rows - 1)  # noqa: E741
+        visual = np.zeros((*sense.grid, geo.J), dtype=np.int8)
         q, j = np.nonzero(det)
         visual[k[q, j], l[q, j], j] = 1
-        faces = int((det & face).any(axis=1).sum())
-        persons = int(det.any(axis=1).sum())
-        # speech: the speaking people's azimuths relative to the body, and a false source
-        heard = self.crowd.speaking & (rng.random(n) >= rates["ssl_miss"])
+        return det, visual
+
+    def _speech(self, n: int):
+        """The heard speakers (n,), the sources' azimuths, W_t, and whether a heard source is
+        in the image (Σ of eq. 3.1)."""
+        rng, sense = self.np_random, self.perception
+        # the speaking people's azimuths relative to the body, and a false source
+        heard = self.crowd.speaking & (rng.random(n) >= sense.ssl_miss)
         az = self.crowd.azimuths + rng.normal(0.0, self.azimuth_noise, n)
         heads_in_view = self._heads_in_view()
-        false_on = rng.random() < rates["false_speech"]
+        false_on = rng.random() < sense.false_speech
         false_az = rng.uniform(-YAW_LIMIT, YAW_LIMIT)
         false_point = np.array(
             [2.0 * np.cos(false_az), 2.0 * np.sin(false_az), rng.uniform(0.5, 1.8)]
         )
         px_f, depth_f = self.robot.project(false_point[None])
         false_in_view = bool(self.robot.in_image(px_f, depth_f)[0])
-        sources = list(az[heard]) + ([false_az] if false_on else [])
-        audio = np.zeros(geo.GRID, dtype=np.int8)
-        u = -np.asarray(sources, dtype=np.float64) / (np.pi / 2)
-        col, inside = geo.audio_columns(u, geo.GRID[0])
+        sources = np.asarray(list(az[heard]) + ([false_az] if false_on else []), dtype=np.float64)
+        audio = np.zeros(sense.audio_grid, dtype=np.int8)
+        col, inside = geo.audio_columns(-sources / (np.pi / 2), sense.audio_grid[0])
         audio[col[inside], :] = 1
         speaker_in_view = bool((heard & heads_in_view).any() or (false_on and false_in_view))
-        self._detected, self._pixels = det, px
-        self._sources = np.asarray(sources, dtype=np.float64)
+        return sources, audio, speaker_in_view
+
+    def _observe(self):
+        seen, px = self._landmark_visibility()
+        det, visual = self._visual(seen, px)
+        sources, audio, speaker_in_view = self._speech(len(seen))
+        faces = int((det & self._face).any(axis=1).sum())
+        persons = int(det.any(axis=1).sum())
+        self._detected, self._pixels, self._sources = det, px, sources
         obs = {"motor": self.theta.astype(np.float32), "visual": visual, "audio": audio}
         info = {"faces": faces, "persons": persons, "speaker_in_view": speaker_in_view}
         return obs, info
@@ -259,10 +258,10 @@ class NaoGazeEnv(gym.Env):
         return img
 
     def frame(self) -> dict:
-        """The scene as a :mod:`~.viewer` frame: every shape, the camera, the gaze ray and the
-        speakers' heads."""
-        from .viewer import shapes_from_pybullet
+        """The scene as a :mod:`~.scene_frames` frame for the viewer.
 
+        Every shape, the camera, the gaze ray and the speakers' heads.
+        """
         cam, rot = self.robot.camera_pose()
         pose = np.eye(4)
         pose[:3, :3] = rot
@@ -341,5 +340,3 @@ class NaoVectorEnv(VectorEnv):
     def close(self, **kwargs):
         self.env.close()
 
-
-__all__ = ["SPEAKER_ALPHA", "STEP_SECONDS", "NaoGazeEnv", "NaoVectorEnv"]

@@ -49,12 +49,16 @@ People do not avoid each other once moving (Algorithm 3 has no interaction betwe
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from hri_workbench.data.humanoid import BODY_SHAPES, LANDMARK_LINKS, Humanoid
 
+from ...validation import check_int, check_real
 from .. import geometry as geo
-from ..env import P_MOVE_FAR, P_MOVE_IN_VIEW, P_MOVE_NEAR, SIMULATOR_DEFAULTS, _signed_uniform
+from ..config import PeopleConfig
+from ..motion import move_probabilities, signed_uniform
 from .robot import HEAD_YAW_HEIGHT
 
 __all__ = [
@@ -66,15 +70,16 @@ __all__ = [
     "STEP_SECONDS",
     "TAU",
     "Crowd",
+    "CrowdConfig",
     "move_probabilities",
 ]
 
-#: A speaker's silent → speaking and speaking → silent probabilities per step: part 1's defaults
-#: (:class:`~hri_workbench.gaze.env.SimulatedGazeEnv`'s ``speech_start``, ``speech_stop``).
-SPEECH_START = float(SIMULATOR_DEFAULTS["speech_start"])
-SPEECH_STOP = float(SIMULATOR_DEFAULTS["speech_stop"])
-#: A.1's distance τ (field units) beyond which a person rarely moves: part 1's default.
-TAU = float(SIMULATOR_DEFAULTS["tau"])
+#: A speaker's silent → speaking and speaking → silent probabilities per step: part 1's
+#: (:class:`~hri_workbench.gaze.config.PeopleConfig`'s ``speech_start``, ``speech_stop``).
+SPEECH_START = PeopleConfig.speech_start
+SPEECH_STOP = PeopleConfig.speech_stop
+#: A.1's distance τ (field units) beyond which a person rarely moves: part 1's.
+TAU = PeopleConfig.tau
 #: One step of the NAO scene: the delay between two observations (thesis §3.6.3).
 STEP_SECONDS = 0.3
 #: The people's distances from the robot (m).
@@ -100,42 +105,114 @@ _GESTURE_P /= _GESTURE_P.sum()
 ARM_SWING = 0.25  # shoulder flexion swing while walking, opposite to the legs (radians)
 
 
+def _pair(value, name: str) -> tuple:
+    pair = tuple(value) if isinstance(value, tuple | list | np.ndarray) else ()
+    if len(pair) != 2:
+        raise ValueError(f"{name} must be a pair (low, high), got {value!r}")
+    return pair
+
+
 def _wrap(angle):
     return (np.asarray(angle) + np.pi) % (2 * np.pi) - np.pi
 
 
-def move_probabilities(seen, in_view, head_uv, theta_uv, tau: float = TAU) -> np.ndarray:
-    """A.1's probability that each person moves this step.
+@dataclass(frozen=True)
+class CrowdConfig:
+    """How the people of the NAO scene move, turn, gesture and speak (see the module docstring).
 
-    Parameters
+    Attributes
     ----------
-    seen : (n,) bool
-        Whether the person's head has ever been in the camera view (this step included).
-    in_view : (n,) bool
-        Whether it is in the view now.
-    head_uv : (n, 2)
-        The head's direction in part-1 field units (u to the robot's right, v up; 1 = 90°).
-    theta_uv : (2,)
-        The robot's head direction in the same units.
+    n_persons_range : (int, int)
+        The number of people is uniform in this range, both ends included (Algorithm 3: 1–3).
+    xi : float
+        The people's azimuths lie in [−ξ·π/2, ξ·π/2]: part 1's ξ = 1.4 (§3.6.3).
+    distance_range : (float, float)
+        *Ours.* The people's distances from the robot, 0.8–3.5 m.
+    dt : float
+        δ, seconds of scene time per step, 0.3 (NAO's delay between observations, §3.6.3);
+        :meth:`Crowd.step` may override it.
+    speed, velocity_std : float
+        *Ours.* Velocity components are drawn in [0.5, 1] × ``speed`` m/s (0.6); σ of the
+        velocity noise, 0.12 m/s (part 1's σ relative to its unit speeds, times 0.6).
+    max_speed : float, optional
+        *Ours.* Per-component speed limit (m/s); by default ``speed``, as part 1 clips at its
+        top speed.
     tau : float
-        A.1's distance τ.
-
-    Returns
-    -------
-    (n,) float: 0 if never seen; 0.95 in view; otherwise 0.85 if unreachable (|u| or |v| > 1)
-    or within τ of θ, 0.25 if farther.
+        A.1's τ (field units): part 1's.
+    head_height : float
+        Height (m) from which people's head elevations are measured: NAO's HeadYaw axis.
+    body_shapes : tuple of str
+        The :data:`~hri_workbench.data.humanoid.BODY_SHAPES` presets people are drawn from
+        (uniformly); all of them by default.
+    speech_start, speech_stop : float
+        The speakers' Markov chain: part 1's.
+    attention_interval, p_turn_away, gesture_interval : float
+        *Ours.* Mean seconds between attention changes (6); the chance a new attention turns
+        the person away from the robot (0.25); mean seconds between gestures (5).
+    turn_rate, arm_rate : float
+        *Ours.* Largest turn of the body and of an arm joint, 3 rad/s each.
+    cycle_length : float
+        *Ours.* A gait cycle (two steps), as a fraction of the person's height, 0.6.
+    min_separation : float
+        *Ours.* Smallest distance between two people's initial positions, 0.6 m.
     """
-    seen = np.asarray(seen, dtype=bool)
-    in_view = np.asarray(in_view, dtype=bool)
-    h = np.asarray(head_uv, dtype=np.float64)
-    far = np.linalg.norm(h - np.asarray(theta_uv, dtype=np.float64), axis=-1) > tau
-    unreachable = (np.abs(h) > 1.0).any(axis=-1)
-    prob = np.where(
-        in_view,
-        P_MOVE_IN_VIEW,
-        np.where(unreachable, P_MOVE_NEAR, np.where(far, P_MOVE_FAR, P_MOVE_NEAR)),
-    )
-    return np.where(seen | in_view, prob, 0.0)
+
+    n_persons_range: tuple[int, int] = (1, 3)  # Algorithm 3
+    xi: float = geo.XI  # §3.6.3
+    distance_range: tuple[float, float] = DISTANCE_RANGE
+    dt: float = STEP_SECONDS  # §3.6.3
+    speed: float = 0.6
+    velocity_std: float = 0.12
+    max_speed: float | None = None
+    tau: float = TAU
+    head_height: float = NAO_HEAD_HEIGHT
+    body_shapes: tuple[str, ...] = tuple(BODY_SHAPES)
+    speech_start: float = SPEECH_START
+    speech_stop: float = SPEECH_STOP
+    attention_interval: float = 6.0
+    p_turn_away: float = 0.25
+    gesture_interval: float = 5.0
+    turn_rate: float = 3.0
+    arm_rate: float = 3.0
+    cycle_length: float = 0.6
+    min_separation: float = 0.6
+
+    def __post_init__(self) -> None:
+        lo, hi = _pair(self.n_persons_range, "n_persons_range")
+        check_int(lo, "n_persons_range[0]", low=1)
+        check_int(hi, "n_persons_range[1]", low=lo)
+        near, far = _pair(self.distance_range, "distance_range")
+        check_real(near, "distance_range[0]", low=0.0, low_open=True)
+        check_real(far, "distance_range[1]", low=near, low_open=True)
+        object.__setattr__(self, "n_persons_range", (lo, hi))
+        object.__setattr__(self, "distance_range", (near, far))
+        check_real(self.xi, "xi (the people's field contains the reach)", low=1.0)
+        for name in ("speech_start", "speech_stop", "p_turn_away"):
+            check_real(getattr(self, name), name, low=0.0, high=1.0)
+        for name in ("dt", "speed", "attention_interval", "gesture_interval", "turn_rate",
+                     "arm_rate", "cycle_length"):  # fmt: skip
+            check_real(getattr(self, name), name, low=0.0, low_open=True)
+        if self.max_speed is not None:
+            check_real(self.max_speed, "max_speed", low=0.0, low_open=True)
+        check_real(self.velocity_std, "velocity_std", low=0.0)
+        check_real(self.tau, "tau", low=0.0, low_open=True)
+        check_real(self.min_separation, "min_separation", low=0.0)
+        shapes = tuple(self.body_shapes)
+        if not shapes or any(s not in BODY_SHAPES for s in shapes):
+            raise ValueError(
+                f"body_shapes must be names among {tuple(BODY_SHAPES)}, got {self.body_shapes}"
+            )
+        object.__setattr__(self, "body_shapes", shapes)
+
+    @property
+    def azimuth_limit(self) -> float:
+        """ξ·π/2, the largest azimuth (rad) of a person."""
+        return self.xi * np.pi / 2
+
+    @property
+    def top_speed(self) -> float:
+        """The per-component speed limit: ``max_speed``, or ``speed`` when it is None."""
+        return self.speed if self.max_speed is None else float(self.max_speed)
 
 
 class Crowd:
@@ -145,113 +222,19 @@ class Crowd:
     ----------
     client_id : int
         The pybullet client the humanoids live in.
-    n_persons_range : (int, int), default (1, 3)
-        The number of people is uniform in this range, both ends included (Algorithm 3: 1–3).
+    config : CrowdConfig, optional
+        How the people move, turn, gesture and speak; the defaults by default.
     seed : int, optional
         Seeds the crowd's generator (used until :meth:`reset` is given another).
-    xi : float, default 1.4
-        The people's azimuths lie in [−ξ·π/2, ξ·π/2] (part 1's ξ).
-    distance_range : (float, float), default (0.8, 3.5)
-    dt : float, default 0.3
-        δ, seconds of scene time per step (§3.6.3); :meth:`step` may override it.
-    speed, velocity_std : float
-        Velocity components are drawn in [0.5, 1] × ``speed`` m/s; σ of the velocity noise.
-    max_speed : float, optional
-        Per-component speed limit (m/s); default ``speed``, as part 1 clips at its top speed.
-    tau : float
-        A.1's τ (field units).
-    head_height : float
-        Height (m) from which people's head elevations are measured (NAO's HeadYaw axis).
-    body_shapes : sequence of str
-        The :data:`BODY_SHAPES` presets people are drawn from (uniformly).
-    speech_start, speech_stop : float
-        The speakers' Markov chain (part 1's defaults).
-    attention_interval, p_turn_away, gesture_interval : float
-        Mean seconds between attention changes; the chance a new attention turns the person
-        away from the robot; mean seconds between gestures.
-    turn_rate, arm_rate : float
-        Largest turn of the body (rad/s) and of an arm joint (rad/s).
-    cycle_length : float
-        A gait cycle (two steps), as a fraction of the person's height.
-    min_separation : float
-        Smallest distance (m) between two people's initial positions.
     """
 
     def __init__(
-        self,
-        client_id: int,
-        n_persons_range: tuple[int, int] = (1, 3),
-        seed: int | None = None,
-        *,
-        xi: float = geo.XI,
-        distance_range: tuple[float, float] = DISTANCE_RANGE,
-        dt: float = STEP_SECONDS,
-        speed: float = 0.6,
-        velocity_std: float = 0.12,
-        max_speed: float | None = None,
-        tau: float = TAU,
-        head_height: float = NAO_HEAD_HEIGHT,
-        body_shapes=tuple(BODY_SHAPES),
-        speech_start: float = SPEECH_START,
-        speech_stop: float = SPEECH_STOP,
-        attention_interval: float = 6.0,
-        p_turn_away: float = 0.25,
-        gesture_interval: float = 5.0,
-        turn_rate: float = 3.0,
-        arm_rate: float = 3.0,
-        cycle_length: float = 0.6,
-        min_separation: float = 0.6,
+        self, client_id: int, config: CrowdConfig | None = None, seed: int | None = None
     ) -> None:
-        lo, hi = (int(v) for v in n_persons_range)
-        if not 1 <= lo <= hi:
-            raise ValueError(
-                f"n_persons_range must be (lo, hi) with 1 <= lo <= hi, got {n_persons_range}"
-            )
-        r0, r1 = (float(v) for v in distance_range)
-        if not 0.0 < r0 < r1:
-            raise ValueError(f"distance_range must be 0 < near < far, got {distance_range}")
-        if xi < 1.0:
-            raise ValueError(f"xi must be >= 1 (the people's field contains the reach), got {xi}")
-        for name, value in (("speech_start", speech_start), ("speech_stop", speech_stop),
-                            ("p_turn_away", p_turn_away)):  # fmt: skip
-            if not 0.0 <= value <= 1.0:
-                raise ValueError(f"{name} must be a probability in [0, 1], got {value}")
-        positive = {
-            "dt": dt,
-            "speed": speed,
-            "attention_interval": attention_interval,
-            "gesture_interval": gesture_interval,
-            "turn_rate": turn_rate,
-            "arm_rate": arm_rate,
-            "cycle_length": cycle_length,
-        }
-        for name, value in positive.items():
-            if not value > 0:
-                raise ValueError(f"{name} must be positive, got {value}")
-        unknown = [s for s in body_shapes if s not in BODY_SHAPES]
-        if unknown or not body_shapes:
-            raise ValueError(
-                f"body_shapes must be names among {tuple(BODY_SHAPES)}, got {body_shapes}"
-            )
+        if config is not None and not isinstance(config, CrowdConfig):
+            raise TypeError(f"config must be a CrowdConfig, got {type(config).__name__}")
         self.client_id = int(client_id)
-        self.n_persons_range = (lo, hi)
-        self.xi = float(xi)
-        self.azimuth_limit = self.xi * np.pi / 2
-        self.distance_range = (r0, r1)
-        self.dt = float(dt)
-        self.speed = float(speed)
-        self.velocity_std = float(velocity_std)
-        self.max_speed = self.speed if max_speed is None else float(max_speed)
-        self.tau = float(tau)
-        self.head_height = float(head_height)
-        self.body_shapes = tuple(body_shapes)
-        self.speech_start, self.speech_stop = float(speech_start), float(speech_stop)
-        self.attention_interval = float(attention_interval)
-        self.p_turn_away = float(p_turn_away)
-        self.gesture_interval = float(gesture_interval)
-        self.turn_rate, self.arm_rate = float(turn_rate), float(arm_rate)
-        self.cycle_length = float(cycle_length)
-        self.min_separation = float(min_separation)
+        self.config = CrowdConfig() if config is None else config
         self._rng = np.random.default_rng(seed)
         self.humanoids: list[Humanoid] = []
         self._allocate(0)
@@ -275,33 +258,34 @@ class Crowd:
         self._speaking = np.zeros(n, dtype=bool)
 
     def _draw_attention(self, rng, n: int) -> np.ndarray:
-        away = rng.random(n) < self.p_turn_away
+        away = rng.random(n) < self.config.p_turn_away
         return np.where(away, rng.uniform(-np.pi, np.pi, n), rng.normal(0.0, 0.3, n))
 
     def reset(self, rng: np.random.Generator | int | None = None) -> None:
         """New people for a new episode: their number, body shapes, positions, velocities,
         speakers. Removes the previous humanoids. ``rng`` (a generator or a seed) becomes the
         crowd's generator for this episode and its steps; without it the crowd's own goes on."""
+        c = self.config
         if rng is not None:
             self._rng = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
         rng = self._rng
         for h in self.humanoids:
             h.remove()
-        n = int(rng.integers(self.n_persons_range[0], self.n_persons_range[1] + 1))
+        n = int(rng.integers(c.n_persons_range[0], c.n_persons_range[1] + 1))
         self._allocate(n)
         # Algorithm 3's initialisation, 𝒰([−1, 1]²): within the head's reach in azimuth, the
         # middle 1/ξ of the distances
-        r0, r1 = self.distance_range
-        centre, half = (r0 + r1) / 2, (r1 - r0) / 2 / self.xi
+        r0, r1 = c.distance_range
+        centre, half = (r0 + r1) / 2, (r1 - r0) / 2 / c.xi
         for _ in range(50):
             a = rng.uniform(-np.pi / 2, np.pi / 2, n)
             r = rng.uniform(centre - half, centre + half, n)
             xy = np.stack([r * np.cos(a), r * np.sin(a)], axis=1)
             gaps = np.linalg.norm(xy[:, None] - xy[None], axis=2) + np.eye(n) * 1e9
-            if n < 2 or gaps.min() >= self.min_separation:
+            if n < 2 or gaps.min() >= c.min_separation:
                 break
         self._a, self._r = a, r
-        self._v = _signed_uniform(rng, (n, 2)) * self.speed
+        self._v = signed_uniform(rng, (n, 2)) * c.speed
         self._attention = self._draw_attention(rng, n)
         self._heading = _wrap(np.arctan2(-xy[:, 1], -xy[:, 0]) + self._attention)
         self._phase = rng.uniform(0, 2 * np.pi, n)
@@ -310,10 +294,10 @@ class Crowd:
         rank = np.argsort(rng.random(n)).argsort()
         self._speaker = rank < speakers
         self._speaking = self._speaker & (rng.random(n) < 0.5)
-        shapes = rng.choice(len(self.body_shapes), size=n)
+        shapes = rng.choice(len(c.body_shapes), size=n)
         seeds = rng.integers(0, 2**31, size=n)
         self.humanoids = [
-            Humanoid.from_shape(self.client_id, self.body_shapes[s], seed=int(sd))
+            Humanoid.from_shape(self.client_id, c.body_shapes[s], seed=int(sd))
             for s, sd in zip(shapes, seeds, strict=True)
         ]
         self._apply_poses()
@@ -321,6 +305,7 @@ class Crowd:
     def place(self, azimuths, distances, velocities=None, seen=None) -> None:
         """Put the current people at given azimuths (rad) and distances (m), optionally with
         velocities (n, 2) (tangential, radial; m/s) and ``seen`` flags, for scripted scenes."""
+        c = self.config
         n = self.n
         a = np.asarray(azimuths, dtype=np.float64).reshape(-1)
         r = np.asarray(distances, dtype=np.float64).reshape(-1)
@@ -328,10 +313,10 @@ class Crowd:
             raise ValueError(
                 f"azimuths and distances must have shape ({n},), got {a.shape} and {r.shape}"
             )
-        if (np.abs(a) > self.azimuth_limit).any():
-            raise ValueError(f"azimuths must lie in ±{self.azimuth_limit:.4f} rad, got {a}")
-        if (r < self.distance_range[0]).any() or (r > self.distance_range[1]).any():
-            raise ValueError(f"distances must lie in {self.distance_range} m, got {r}")
+        if (np.abs(a) > c.azimuth_limit).any():
+            raise ValueError(f"azimuths must lie in ±{c.azimuth_limit:.4f} rad, got {a}")
+        if (r < c.distance_range[0]).any() or (r > c.distance_range[1]).any():
+            raise ValueError(f"distances must lie in {c.distance_range} m, got {r}")
         self._a, self._r = a.copy(), r.copy()
         if velocities is not None:
             v = np.asarray(velocities, dtype=np.float64)
@@ -362,8 +347,9 @@ class Crowd:
         -------
         (n,) bool: who moved (Algorithm 3's *Move*).
         """
+        c = self.config
         n, rng = self.n, self._rng
-        dt = self.dt if dt is None else float(dt)
+        dt = c.dt if dt is None else float(dt)
         if not dt > 0:
             raise ValueError(f"dt must be positive, got {dt}")
         in_view = np.asarray(seen_in_view)
@@ -375,24 +361,24 @@ class Crowd:
             raise ValueError(f"head_direction must be a finite (yaw, pitch) pair, got {hd}")
         self._seen |= in_view
         theta = -hd / (np.pi / 2)
-        prob = move_probabilities(self._seen, in_view, self.heads_uv(), theta, self.tau)
+        prob = move_probabilities(self._seen, in_view, self.heads_uv(), theta, c.tau)
         move = rng.random(n) < prob
-        noise = rng.normal(0.0, self.velocity_std, size=(n, 2))
-        vel = np.clip(self._v + noise, -self.max_speed, self.max_speed)
+        noise = rng.normal(0.0, c.velocity_std, size=(n, 2))
+        vel = np.clip(self._v + noise, -c.top_speed, c.top_speed)
         a_new = self._a + dt * vel[:, 0] / self._r
         r_new = self._r + dt * vel[:, 1]
         # leaving sideways: wrap around (same velocity) or turn back, with equal chance
-        out_a = np.abs(a_new) > self.azimuth_limit
+        out_a = np.abs(a_new) > c.azimuth_limit
         wrap = out_a & (rng.random(n) < 0.5)
         back = out_a & ~wrap
-        a_new = np.where(wrap, -np.sign(a_new) * self.azimuth_limit, a_new)
+        a_new = np.where(wrap, -np.sign(a_new) * c.azimuth_limit, a_new)
         a_new = np.where(back, self._a, a_new)
         vel[:, 0] = np.where(back, -vel[:, 0], vel[:, 0])
         # leaving in distance: turn back
-        out_r = (r_new < self.distance_range[0]) | (r_new > self.distance_range[1])
+        out_r = (r_new < c.distance_range[0]) | (r_new > c.distance_range[1])
         r_new = np.where(out_r, self._r, r_new)
         vel[:, 1] = np.where(out_r, -vel[:, 1], vel[:, 1])
-        stay_vel = _signed_uniform(rng, (n, 2)) * self.speed
+        stay_vel = signed_uniform(rng, (n, 2)) * c.speed
         old_xy = self.positions
         self._a = np.where(move, a_new, self._a)
         self._r = np.where(move, r_new, self._r)
@@ -401,13 +387,14 @@ class Crowd:
         # speech: part 1's two-state Markov chain per speaker
         u = rng.random(n)
         self._speaking = self._speaker & np.where(
-            self._speaking, u >= self.speech_stop, u < self.speech_start
+            self._speaking, u >= c.speech_stop, u < c.speech_start
         )
         self._apply_poses()
         return move
 
     def _animate(self, rng, dt, move, wrapped, old_xy) -> None:
         """Headings, gait, head and arms after a motion step."""
+        c = self.config
         n = self.n
         xy = self.positions
         disp = xy - old_xy
@@ -419,26 +406,24 @@ class Crowd:
         walked = np.where(move, np.linalg.norm(disp, axis=1), 0.0)
         walking = walked > 1e-4
         # attention: redrawn now and then (a Poisson process of mean attention_interval)
-        change = rng.random(n) < 1.0 - np.exp(-dt / self.attention_interval)
+        change = rng.random(n) < 1.0 - np.exp(-dt / c.attention_interval)
         self._attention = np.where(change, self._draw_attention(rng, n), self._attention)
         gaze = _wrap(np.arctan2(-xy[:, 1], -xy[:, 0]) + self._attention)
         target = np.where(walking, np.arctan2(disp[:, 1], disp[:, 0]), gaze)
-        max_turn = self.turn_rate * dt
+        max_turn = c.turn_rate * dt
         turn = np.clip(_wrap(target - self._heading), -max_turn, max_turn)
         self._heading = np.where(wrapped, target, _wrap(self._heading + turn))
         self._head_yaw = np.clip(_wrap(gaze - self._heading), -1.2, 1.2)
         heights = np.array([h.height for h in self.humanoids])
-        self._phase = (self._phase + 2 * np.pi * walked / (self.cycle_length * heights)) % (
-            2 * np.pi
-        )
+        self._phase = (self._phase + 2 * np.pi * walked / (c.cycle_length * heights)) % (2 * np.pi)
         self._stride = np.where(walking, 0.9, 0.0)
         # gestures: a new posture now and then, twice as often while speaking
-        rate = np.where(self._speaking, 2.0, 1.0) / self.gesture_interval
+        rate = np.where(self._speaking, 2.0, 1.0) / c.gesture_interval
         new = rng.random(n) < 1.0 - np.exp(-dt * rate)
         pick = rng.choice(len(_GESTURE_P), size=n, p=_GESTURE_P)
         jitter = rng.normal(0.0, 0.1, size=(n, 6))
         self._arm_target = np.where(new[:, None], _GESTURE_ANGLES[pick] + jitter, self._arm_target)
-        step = self.arm_rate * dt
+        step = c.arm_rate * dt
         self._arms = self._arms + np.clip(self._arm_target - self._arms, -step, step)
 
     def _apply_poses(self) -> None:
@@ -547,5 +532,5 @@ class Crowd:
         if not self.humanoids:
             return np.zeros((0, 2))
         z = self.heads()[:, 2]
-        elevation = np.arctan2(z - self.head_height, self._r)
+        elevation = np.arctan2(z - self.config.head_height, self._r)
         return np.stack([-self._a, elevation], axis=1) / (np.pi / 2)

@@ -51,7 +51,6 @@ from __future__ import annotations
 import math
 import os
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
@@ -70,7 +69,6 @@ __all__ = [
     "MICROPHONES",
     "MICROPHONE_NAMES",
     "NaoRobot",
-    "benchmark_camera",
     "camera_intrinsics",
     "urdf_text",
     "write_urdf",
@@ -505,31 +503,3 @@ class NaoRobot:
         )  # fmt: skip
         rgba = np.asarray(out[2], dtype=np.uint8).reshape(h, w, 4)
         return np.ascontiguousarray(rgba[..., :3])
-
-
-def benchmark_camera(n: int = 20, width: int = IMAGE_SIZE[0], height: int = IMAGE_SIZE[1]) -> float:
-    """Frames per second of :meth:`NaoRobot.camera_image` (tiny renderer), over ``n`` frames
-    after one warm-up frame, in a scene of NAO, a floor and three person-sized boxes 1.5–2 m in
-    front (its own DIRECT client, disconnected at the end; the head sweeps a little between
-    frames)."""
-    if int(n) != n or n < 1:
-        raise ValueError(f"n must be a positive integer, got {n!r}")
-    cid = p.connect(p.DIRECT)
-    try:
-        robot = NaoRobot(cid)
-        floor = p.createVisualShape(p.GEOM_BOX, halfExtents=[5, 5, 0.005],
-                                    rgbaColor=[0.5, 0.5, 0.5, 1], physicsClientId=cid)  # fmt: skip
-        p.createMultiBody(0, -1, floor, basePosition=[0, 0, -0.005], physicsClientId=cid)
-        person = p.createVisualShape(p.GEOM_BOX, halfExtents=[0.12, 0.22, 0.85],
-                                     rgbaColor=[0.2, 0.3, 0.8, 1], physicsClientId=cid)  # fmt: skip
-        for x, y in ((1.5, 0.5), (2.0, 0.0), (1.7, -0.6)):
-            p.createMultiBody(0, -1, person, basePosition=[x, y, 0.85], physicsClientId=cid)
-        robot.set_head(0.0, -0.3)
-        robot.camera_image(width, height)
-        t0 = time.perf_counter()
-        for i in range(int(n)):
-            robot.set_head(0.3 * math.sin(i / 5), -0.3)
-            robot.camera_image(width, height)
-        return int(n) / (time.perf_counter() - t0)
-    finally:
-        p.disconnect(cid)
