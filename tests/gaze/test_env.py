@@ -1,4 +1,4 @@
-"""The simulated gaze environment of Appendix A.1 (hri_workbench.gaze.env) and its geometry."""
+"""The simulated gaze environment of Appendix A.1 (hri_workbench.gaze.env)."""
 
 from __future__ import annotations
 
@@ -7,23 +7,12 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 from hri_workbench.gaze import geometry as geo
+from hri_workbench.gaze.config import PeopleConfig, PerceptionConfig
 from hri_workbench.gaze.env import P_MOVE_IN_VIEW, SimulatedGazeEnv, SingleGazeEnv
-from hri_workbench.gaze.poses import distance_matrix, make_pose_set, pose_distance
 
 
 def test_single_environment_passes_gymnasiums_checker():
     check_env(SingleGazeEnv(seed=0), skip_render_check=True)
-
-
-def test_nao_geometry_is_what_the_module_says():
-    # 180° of yaw are [-1, 1]; the camera's 60.9° × 47.6°; head steps of 0.15 and 0.10 rad
-    np.testing.assert_allclose(geo.VIEW_HALF * 2 * 90, [60.9, 47.6])
-    np.testing.assert_allclose(np.radians(geo.STEP * 90), [0.15, 0.10])
-    centres = geo.cell_centres(np.array([0.2, -0.1]))
-    k, l = geo.view_cells(centres, np.array([0.2, -0.1]))  # noqa: E741
-    np.testing.assert_array_equal(k, np.arange(7)[:, None].repeat(5, 1))
-    np.testing.assert_array_equal(l, np.arange(5)[None, :].repeat(7, 0))
-    assert centres[0, 0, 0] < centres[6, 0, 0] and centres[0, 0, 1] > centres[0, 4, 1]
 
 
 @pytest.mark.parametrize("reward", ["face", "speaker"])
@@ -95,7 +84,7 @@ def test_episodes_start_with_no_face_in_view_and_reset_in_the_same_step():
 
 
 def test_people_never_seen_stay_still_and_people_in_view_move_95_percent():
-    env = SimulatedGazeEnv(n_envs=4000, max_persons=1, seed=2)
+    env = SimulatedGazeEnv(n_envs=4000, people=PeopleConfig(max_persons=1), seed=2)
     env.reset(seed=2)
     before = env.head.copy()
     env.theta = np.full((4000, 2), -1.0)
@@ -113,27 +102,31 @@ def test_people_never_seen_stay_still_and_people_in_view_move_95_percent():
 
 
 def test_leaving_sideways_wraps_or_turns_back_with_equal_chance_and_vertically_turns_back():
-    env = SimulatedGazeEnv(n_envs=4000, max_persons=1, seed=4, velocity_std=0.0)
+    env = SimulatedGazeEnv(
+        n_envs=4000, people=PeopleConfig(max_persons=1, velocity_std=0.0), seed=4
+    )
     env.reset(seed=4)
     env.seen[:] = True
-    env.head[:] = [env.xi - 0.01, 0.0]
+    env.head[:] = [env.people.xi - 0.01, 0.0]
     env.velocity[:] = [1.0, 0.0]
     env.theta[:] = [1.0, 0.0]
     env._move_people()
     u = env.head[:, 0, 0]
-    wrapped = np.isclose(u, -env.xi)
-    back = np.isclose(u, env.xi - 0.01) & np.isclose(env.velocity[:, 0, 0], -1.0)
+    wrapped = np.isclose(u, -env.people.xi)
+    back = np.isclose(u, env.people.xi - 0.01) & np.isclose(env.velocity[:, 0, 0], -1.0)
     moved = wrapped | back  # the others stayed (15 %: "near or unreachable" moves 85 %)
-    assert (u <= env.xi).all() and abs(moved.mean() - 0.85) < 0.02
+    assert (u <= env.people.xi).all() and abs(moved.mean() - 0.85) < 0.02
     assert abs(wrapped[moved].mean() - 0.5) < 0.04
-    env.head[:] = [0.0, env.xi - 0.01]
+    env.head[:] = [0.0, env.people.xi - 0.01]
     env.velocity[:] = [0.0, 1.0]
     env._move_people()
-    assert (env.head[..., 1] <= env.xi).all()  # nobody appears from the top
+    assert (env.head[..., 1] <= env.people.xi).all()  # nobody appears from the top
 
 
 def test_audio_has_no_elevation_and_face_mode_observes_no_limb():
-    env = SimulatedGazeEnv(n_envs=64, reward="speaker", landmarks="face", seed=5)
+    env = SimulatedGazeEnv(
+        n_envs=64, reward="speaker", perception=PerceptionConfig(landmarks="face"), seed=5
+    )
     env.reset(seed=5)
     rng = np.random.default_rng(1)
     lit = 0
@@ -147,31 +140,18 @@ def test_audio_has_no_elevation_and_face_mode_observes_no_limb():
 
 
 def test_a_nose_at_the_view_centre_lights_the_centre_cell():
-    env = SimulatedGazeEnv(
-        n_envs=1, max_persons=1, landmark_miss=0.0, face_miss=0.0, false_speech=0.0, seed=0
-    )
+    perfect = PerceptionConfig(landmark_miss=0.0, face_miss=0.0, false_speech=0.0)
+    env = SimulatedGazeEnv(n_envs=1, people=PeopleConfig(max_persons=1), perception=perfect, seed=0)
     env.reset(seed=0)
-    env.pose[:] = 0
-    env.poses.visible[0, 0] or pytest.skip("pose 0 has no nose")
+    env.pose[:] = np.flatnonzero(env.poses.visible[:, 0])[0]  # a pose whose nose is visible
     env.head[:] = [[0.3, -0.2]]
     env.theta[:] = [0.3, -0.2]
     obs, info = env._observe()
     assert obs["visual"][0, 3, 2, 0] == 1 and info["faces"][0] == 1
 
 
-def test_pose_distance_is_eq_a1():
-    a = np.zeros((3, 2))
-    b = np.array([[3.0, 4.0], [0.0, 1.0], [100.0, 0.0]])
-    # the third landmark is hidden in b: the mean of 5 and 1 over the two shared ones
-    assert pose_distance(a, [1, 1, 1], b, [1, 1, 0]) == pytest.approx(3.0)
-    assert pose_distance(a, [1, 0, 0], b, [0, 1, 1]) == np.inf
-    _, d = distance_matrix(50, 1)
-    assert d.shape == (50, 50) and np.allclose(np.diag(d), 0) and np.allclose(d, d.T)
-    assert len(make_pose_set(10, 0)) == 10
-
-
 def test_speech_situations_are_nobody_one_or_two_speakers():
-    env = SimulatedGazeEnv(n_envs=6000, max_persons=3, seed=6)
+    env = SimulatedGazeEnv(n_envs=6000, people=PeopleConfig(max_persons=3), seed=6)
     env.reset(seed=6)
     many = env.active.sum(axis=1) >= 2
     counts = np.bincount(env.speaker[many].sum(axis=1), minlength=3)
@@ -183,10 +163,12 @@ def test_speech_situations_are_nobody_one_or_two_speakers():
 def test_bad_arguments_are_named():
     with pytest.raises(ValueError, match="reward must be one of"):
         SimulatedGazeEnv(reward="faces")
-    with pytest.raises(ValueError, match="alpha must be 0 for reward='face'"):
+    with pytest.raises(ValueError, match=r"alpha must be a real number in \[0, 0\]"):
         SimulatedGazeEnv(reward="face", alpha=1.0)
-    with pytest.raises(ValueError, match="face_miss must be a probability"):
-        SimulatedGazeEnv(face_miss=1.5)
+    with pytest.raises(ValueError, match=r"n_envs must be an integer in \[1, inf\)"):
+        SimulatedGazeEnv(n_envs=0)
+    with pytest.raises(TypeError, match="people must be a PeopleConfig"):
+        SimulatedGazeEnv(people={"max_persons": 2})
     env = SimulatedGazeEnv(n_envs=3, seed=0)
     with pytest.raises(ValueError, match=r"actions must have shape \(3,\)"):
         env.step(np.zeros(2, dtype=int))

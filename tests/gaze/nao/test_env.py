@@ -7,8 +7,13 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 from hri_workbench.gaze import geometry as geo
+from hri_workbench.gaze.config import PerceptionConfig
+from hri_workbench.gaze.contract import gaze_spaces
 from hri_workbench.gaze.env import SimulatedGazeEnv
 from hri_workbench.gaze.nao.env import NaoGazeEnv
+from hri_workbench.gaze.nao.people import CrowdConfig
+
+FACE_MARK, LIMB_MARK = (255, 0, 0), (0, 200, 255)  # render()'s colours
 
 
 @pytest.fixture
@@ -20,6 +25,7 @@ def env():
 
 def test_spaces_are_exactly_those_of_the_simulated_environment(env):
     ref = SimulatedGazeEnv(n_envs=1)
+    assert (env.observation_space, env.action_space) == gaze_spaces()
     assert env.observation_space == ref.single_observation_space
     assert env.action_space == ref.single_action_space
     vec = env.as_vector()
@@ -85,18 +91,32 @@ def test_reward_is_faces_plus_alpha_speaker_and_faces_need_face_landmarks(env):
             env.reset()
 
 
-def test_looking_at_a_person_detects_their_face():
-    e = NaoGazeEnv(face_miss=0.0, landmark_miss=0.0)
+def _facing_a_person(**kwargs) -> NaoGazeEnv:
+    """A NAO scene of one person 2 m ahead, the head turned to their face, with no misses."""
+    perfect = PerceptionConfig(face_miss=0.0, landmark_miss=0.0, **kwargs)
+    e = NaoGazeEnv(perception=perfect, crowd=CrowdConfig(n_persons_range=(1, 1)))
     e.reset(seed=2)
-    e.crowd.place(azimuths=np.zeros(e.crowd.n), distances=np.full(e.crowd.n, 2.0))
+    e.crowd.place(azimuths=[0.0], distances=[2.0])
     head = e.crowd.heads()[0]
-    # turn the head towards the first person's face
     yaw = np.arctan2(head[1], head[0])
     cam, _ = e.robot.camera_pose()
     pitch = -np.arctan2(head[2] - cam[2], np.hypot(*head[:2]))
     e.robot.set_head(yaw, pitch)
-    _, info = e._observe()
-    assert info["faces"] >= 1
+    return e
+
+
+def test_looking_at_a_person_detects_their_face():
+    e = _facing_a_person()
+    obs, info = e._observe()
+    assert info["faces"] == 1 and info["persons"] == 1
+    assert obs["visual"][..., list(geo.FACE)].any() and obs["visual"][..., list(geo.LIMBS)].any()
+    e.close()
+
+
+def test_the_face_mode_observes_no_limb():
+    e = _facing_a_person(landmarks="face")
+    obs, info = e._observe()
+    assert info["faces"] == 1 and obs["visual"][..., list(geo.LIMBS)].sum() == 0
     e.close()
 
 
@@ -111,10 +131,28 @@ def test_the_vector_form_resets_in_the_same_step(env):
     assert info["final_obs"]["motor"].shape == (1, 2)
 
 
-def test_render_marks_the_camera_image(env):
-    env.reset(seed=0)
-    img = env.render()
+def _marked(img, colour):
+    return (img == np.array(colour, dtype=np.uint8)).all(axis=2)
+
+
+def test_render_marks_the_detected_landmarks_where_they_project():
+    e = _facing_a_person()
+    e._observe()
+    img = e.render()
     assert img.shape == (480, 640, 3) and img.dtype == np.uint8
+    detected = list(zip(*np.nonzero(e._detected), strict=True))
+    assert {j for _, j in detected} & set(geo.FACE) and {j for _, j in detected} - set(geo.FACE)
+    for q, j in detected:
+        x, y = e._pixels[q, j].astype(int)
+        colour = FACE_MARK if j in geo.FACE else LIMB_MARK
+        assert _marked(img[y - 1 : y + 2, x - 1 : x + 2], colour).any(), (j, x, y)
+    # without detections the image is the bare camera's: no mark anywhere
+    e._detected[:] = False
+    bare = e.render()
+    np.testing.assert_array_equal(bare, e.robot.camera_image())
+    assert not _marked(bare, FACE_MARK).any() and not _marked(bare, LIMB_MARK).any()
+    assert _marked(img, FACE_MARK).sum() > 20 and _marked(img, LIMB_MARK).sum() > 20
+    e.close()
 
 
 def test_bad_arguments_are_named():
@@ -122,5 +160,7 @@ def test_bad_arguments_are_named():
         NaoGazeEnv(reward="faces")
     with pytest.raises(ValueError, match="render_mode"):
         NaoGazeEnv(render_mode="human")
-    with pytest.raises(ValueError, match="ssl_miss must be a probability"):
-        NaoGazeEnv(ssl_miss=2.0)
+    with pytest.raises(ValueError, match=r"ssl_miss must be a real number in \[0, 1\]"):
+        NaoGazeEnv(perception=PerceptionConfig(ssl_miss=2.0))
+    with pytest.raises(TypeError, match="perception must be a PerceptionConfig"):
+        NaoGazeEnv(perception={"ssl_miss": 0.5})

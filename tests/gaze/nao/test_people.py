@@ -2,25 +2,17 @@
 
 from __future__ import annotations
 
-import inspect
-
 import numpy as np
 import pybullet as p
 import pytest
 
-from hri_workbench.gaze.env import SimulatedGazeEnv
+from hri_workbench.gaze import motion
+from hri_workbench.gaze.config import PeopleConfig
 from hri_workbench.gaze.nao import people as pp
-from hri_workbench.gaze.nao.people import Crowd, move_probabilities
+from hri_workbench.gaze.nao.people import Crowd, CrowdConfig
 
 LIMIT = 1.4 * np.pi / 2
 ALL = np.ones(3, dtype=bool)
-
-
-@pytest.fixture
-def client():
-    cid = p.connect(p.DIRECT)
-    yield cid
-    p.disconnect(cid)
 
 
 def _angle(a):
@@ -30,7 +22,7 @@ def _angle(a):
 def test_people_stay_within_the_floor_region(client):
     crowd = Crowd(client, seed=1)
     rng = np.random.default_rng(0)
-    assert crowd.azimuth_limit == pytest.approx(LIMIT)
+    assert crowd.config.azimuth_limit == pytest.approx(LIMIT)
     reached = []
     for _ in range(4):
         crowd.reset()
@@ -53,7 +45,7 @@ def test_people_stay_within_the_floor_region(client):
 
 
 def test_people_never_seen_do_not_move(client):
-    crowd = Crowd(client, n_persons_range=(3, 3), seed=2)
+    crowd = Crowd(client, CrowdConfig(n_persons_range=(3, 3)), seed=2)
     crowd.reset()
     start = crowd.positions
     for _ in range(100):
@@ -71,7 +63,7 @@ def test_people_never_seen_do_not_move(client):
 
 
 def test_people_in_view_move_95_percent_of_steps(client):
-    crowd = Crowd(client, n_persons_range=(3, 3), seed=3)
+    crowd = Crowd(client, CrowdConfig(n_persons_range=(3, 3)), seed=3)
     moves = changed = total = 0
     for _ in range(3):
         crowd.reset()
@@ -87,29 +79,15 @@ def test_people_in_view_move_95_percent_of_steps(client):
     assert changed / total == pytest.approx(moves / total, abs=0.01)
 
 
-def test_a1_probabilities_of_moving():
-    theta = np.array([0.2, 0.1])
-    seen = np.array([False, True, True, True, True, True])
-    in_view = np.array([False, True, False, False, False, True])
-    head = np.array(
-        [
-            [0.2, 0.1],  # never seen (even where the view is): still
-            [0.25, 0.15],  # in view: 95 %
-            [0.2, 0.8],  # not in view, within τ = 0.75: 85 %
-            [-0.9, 0.1],  # farther than τ: 25 %
-            [-1.2, 0.1],  # unreachable (and far): 85 %
-            [0.9, 0.1],  # in view wins
-        ]
+def test_speech_and_tau_are_part_1s():
+    part1 = PeopleConfig()
+    assert (pp.TAU, pp.SPEECH_START, pp.SPEECH_STOP) == (
+        part1.tau,
+        part1.speech_start,
+        part1.speech_stop,
     )
-    np.testing.assert_allclose(
-        move_probabilities(seen, in_view, head, theta), [0.0, 0.95, 0.85, 0.25, 0.85, 0.95]
-    )
-    env = inspect.signature(SimulatedGazeEnv.__init__).parameters
-    assert pp.TAU == env["tau"].default
-    assert (pp.SPEECH_START, pp.SPEECH_STOP) == (
-        env["speech_start"].default,
-        env["speech_stop"].default,
-    )
+    assert (CrowdConfig().tau, CrowdConfig().speech_start) == (part1.tau, part1.speech_start)
+    assert pp.move_probabilities is motion.move_probabilities  # one rule for both scenes
 
 
 @pytest.mark.parametrize(
@@ -120,7 +98,7 @@ def test_a1_probabilities_of_moving():
 def test_seen_people_out_of_view_move_with_a1s_rates(client, yaw, azimuth, expected):
     # the head direction given in NAO's (yaw, pitch) is compared with the person's direction:
     # looking at the person (yaw = azimuth) is near, looking 1.5 rad away is far
-    crowd = Crowd(client, n_persons_range=(1, 1), seed=4)
+    crowd = Crowd(client, CrowdConfig(n_persons_range=(1, 1)), seed=4)
     crowd.reset()
     pitch = -np.arctan2(crowd.heads()[0, 2] - pp.NAO_HEAD_HEIGHT, 2.0)
     moves = 0
@@ -131,7 +109,7 @@ def test_seen_people_out_of_view_move_with_a1s_rates(client, yaw, azimuth, expec
 
 
 def test_leaving_sideways_wraps_or_turns_back_with_equal_chance(client):
-    crowd = Crowd(client, n_persons_range=(1, 1), seed=5)
+    crowd = Crowd(client, CrowdConfig(n_persons_range=(1, 1)), seed=5)
     crowd.reset()
     wraps = backs = 0
     for k in range(400):
@@ -205,7 +183,7 @@ def test_the_same_seed_gives_the_same_episode(client):
 
 
 def test_bodies_face_their_walk_or_mostly_the_robot_and_legs_swing(client):
-    crowd = Crowd(client, n_persons_range=(3, 3), seed=8)
+    crowd = Crowd(client, CrowdConfig(n_persons_range=(3, 3)), seed=8)
     facing_walk, facing_robot, leg_spread_still, leg_spread_walk = [], [], [], []
     for _ in range(3):
         crowd.reset()
@@ -233,7 +211,7 @@ def test_bodies_face_their_walk_or_mostly_the_robot_and_legs_swing(client):
 
 
 def test_arms_gesture_smoothly(client):
-    crowd = Crowd(client, n_persons_range=(2, 2), seed=9)
+    crowd = Crowd(client, CrowdConfig(n_persons_range=(2, 2)), seed=9)
     crowd.reset()
     wrists, jumps = [], []
     for _ in range(200):
@@ -243,7 +221,7 @@ def test_arms_gesture_smoothly(client):
         lm = crowd.landmarks()
         wrists.append(lm[:, [4, 7], 2] - lm[:, [2, 5], 2])  # wrist below / above shoulder
     wrists = np.array(wrists)
-    assert max(jumps) <= crowd.arm_rate * crowd.dt + 1e-9  # no arm jumps
+    assert max(jumps) <= crowd.config.arm_rate * crowd.config.dt + 1e-9  # no arm jumps
     assert wrists.max() - wrists.min() > 0.3  # the arms do move
 
 
@@ -255,6 +233,12 @@ def test_bad_arguments_are_named(client):
     with pytest.raises(ValueError, match="head_direction"):
         crowd.step(None, np.ones(crowd.n, dtype=bool), (0.0, 0.0, 1.0))
     with pytest.raises(ValueError, match="n_persons_range"):
-        Crowd(client, n_persons_range=(0, 2))
+        CrowdConfig(n_persons_range=(0, 2))
+    with pytest.raises(ValueError, match="distance_range"):
+        CrowdConfig(distance_range=(2.0, 1.0))
+    with pytest.raises(ValueError, match="body_shapes"):
+        CrowdConfig(body_shapes=("giant",))
+    with pytest.raises(TypeError, match="config must be a CrowdConfig"):
+        Crowd(client, {"n_persons_range": (1, 1)})
     with pytest.raises(ValueError, match="azimuths"):
         crowd.place(np.full(crowd.n, 3.0), np.full(crowd.n, 2.0))

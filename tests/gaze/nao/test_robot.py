@@ -16,13 +16,6 @@ HEAD_POSES = [(0.0, 0.0), (0.7, 0.3), (-1.2, -0.5), (2.0, 0.5149), (-0.4, -0.672
 
 
 @pytest.fixture
-def client():
-    cid = p.connect(p.DIRECT)
-    yield cid
-    p.disconnect(cid)
-
-
-@pytest.fixture
 def robot(client):
     return NaoRobot(client)
 
@@ -206,7 +199,7 @@ def test_bad_arguments_are_named(robot):
         NaoRobot(robot.client_id, base_position=(0.0, 0.0))
 
 
-# --- files and benchmark ------------------------------------------------------------------------
+# --- files ------------------------------------------------------------------------
 def test_write_urdf_writes_a_file_that_loads(tmp_path):
     path = nao.write_urdf(tmp_path / "sub" / "nao.urdf")
     assert path == tmp_path / "sub" / "nao.urdf"
@@ -222,6 +215,17 @@ def test_write_urdf_writes_a_file_that_loads(tmp_path):
         p.disconnect(cid)
 
 
-def test_benchmark_camera_returns_a_frame_rate():
-    fps = nao.benchmark_camera(n=2)
-    assert isinstance(fps, float) and fps > 0
+def test_the_camera_image_follows_the_head(client, robot):
+    # a red ball 2 m ahead: seen where it projects, gone when the head turns 90° away
+    ball = (2.0, 0.0, 0.4596 + 0.06364)
+    _add_sphere(client, ball, 0.1, [1, 0, 0, 1])
+    robot.set_head(0.0, 0.0)
+    ahead = robot.camera_image(160, 120).astype(int)
+    red = (ahead[..., 0] > 150) & (ahead[..., 1] < 80) & (ahead[..., 2] < 80)
+    rows, cols = np.nonzero(red)
+    pixels, _ = robot.project(np.array([ball]), 160, 120)
+    u, v = pixels[0]
+    assert red.sum() > 20 and abs(cols.mean() + 0.5 - u) < 2 and abs(rows.mean() + 0.5 - v) < 2
+    robot.set_head(1.5708, 0.0)
+    away = robot.camera_image(160, 120).astype(int)
+    assert not ((away[..., 0] > 150) & (away[..., 1] < 80) & (away[..., 2] < 80)).any()
