@@ -1,15 +1,17 @@
-"""Speed of the simulated gaze environment (Appendix A.1) and of one DQN training (§3.6.3).
+"""Speed of the simulated gaze environment (Appendix A.1), of the NAO scene and of one DQN
+training (§3.6.3).
 
     .venv/bin/python benchmarks/bench_gaze.py [--steps S] [--train [STEPS]]
 
 1. Environment steps per second with random actions: the single ``gymnasium.Env`` form
    (:class:`~hri_workbench.gaze.env.SingleGazeEnv`), and :class:`SimulatedGazeEnv` with 1 and 256
    environments (one vector step of 256 environments is 256 steps). BLAS and OpenMP are held to
-   one thread, so the figures are per core. The issue asks ≥ 50 000 steps/s with 256 environments.
-2. The NAO scene (:class:`~hri_workbench.gaze.nao.env.NaoGazeEnv`, issue 7): scene steps per
-   second with random actions and no rendering (perception included: projection, ray tests,
-   speech), and head-camera frames per second at 640 × 480 (TinyRenderer). The issue aims at
-   ≥ 200 steps/s and ≥ 10 frames/s (NAOLab's rate, §3.6.3).
+   one thread, so the figures are per core. The aim is ≥ 50 000 steps/s with 256 environments.
+2. The NAO scene (:class:`~hri_workbench.gaze.nao.env.NaoGazeEnv`): scene steps per second with
+   random actions and no rendering (perception included: projection, ray tests, speech), and
+   head-camera frames per second at 640 × 480 (TinyRenderer), in the scene and in a fixed scene
+   of NAO, a floor and three person-sized boxes. The aim is ≥ 200 steps/s and ≥ 10 frames/s
+   (NAOLab's rate, §3.6.3).
 3. ``--train``: the wall time of one LFNet training (default 150 000 environment steps, the
    thesis's length; the thesis: "approximately 45 minutes" on its CPU) with the default
    :class:`~hri_workbench.gaze.dqn.DQNConfig`, on both cores.
@@ -27,15 +29,21 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 os.environ.setdefault("MKL_NUM_THREADS", "1")
 
 import argparse
+import math
 import time
 
 import numpy as np
+import pybullet as p
+import torch
+
+from hri_workbench.gaze.dqn import DQNConfig, train_dqn
+from hri_workbench.gaze.env import SimulatedGazeEnv, SingleGazeEnv
+from hri_workbench.gaze.nao.env import NaoGazeEnv
+from hri_workbench.gaze.nao.robot import IMAGE_SIZE, NaoRobot
 
 
 def env_rate(n_envs: int, steps: int, single: bool = False) -> float:
     """Environment steps per second (random actions)."""
-    from hri_workbench.gaze.env import SimulatedGazeEnv, SingleGazeEnv
-
     rng = np.random.default_rng(0)
     if single:
         env = SingleGazeEnv(seed=0)
@@ -59,8 +67,6 @@ def env_rate(n_envs: int, steps: int, single: bool = False) -> float:
 
 def nao_rates(steps: int = 300, frames: int = 20) -> tuple[float, float]:
     """NAO scene steps/s (no rendering) and camera frames/s at 640 × 480."""
-    from hri_workbench.gaze.nao.env import NaoGazeEnv
-
     env = NaoGazeEnv(reward="speaker")
     env.reset(seed=0)
     rng = np.random.default_rng(0)
@@ -76,6 +82,45 @@ def nao_rates(steps: int = 300, frames: int = 20) -> tuple[float, float]:
     frame_rate = frames / (time.perf_counter() - start)
     env.close()
     return step_rate, frame_rate
+
+
+def camera_rate(n: int = 20, width: int = IMAGE_SIZE[0], height: int = IMAGE_SIZE[1]) -> float:
+    """Frames per second of :meth:`NaoRobot.camera_image` (tiny renderer), over ``n`` frames
+    after one warm-up frame, in a scene of NAO, a floor and three person-sized boxes 1.5–2 m in
+    front (its own DIRECT client; the head sweeps a little between frames)."""
+    cid = p.connect(p.DIRECT)
+    try:
+        robot = NaoRobot(cid)
+        floor = p.createVisualShape(p.GEOM_BOX, halfExtents=[5, 5, 0.005],
+                                    rgbaColor=[0.5, 0.5, 0.5, 1], physicsClientId=cid)  # fmt: skip
+        p.createMultiBody(0, -1, floor, basePosition=[0, 0, -0.005], physicsClientId=cid)
+        person = p.createVisualShape(p.GEOM_BOX, halfExtents=[0.12, 0.22, 0.85],
+                                     rgbaColor=[0.2, 0.3, 0.8, 1], physicsClientId=cid)  # fmt: skip
+        for x, y in ((1.5, 0.5), (2.0, 0.0), (1.7, -0.6)):
+            p.createMultiBody(0, -1, person, basePosition=[x, y, 0.85], physicsClientId=cid)
+        robot.set_head(0.0, -0.3)
+        robot.camera_image(width, height)
+        t0 = time.perf_counter()
+        for i in range(n):
+            robot.set_head(0.3 * math.sin(i / 5), -0.3)
+            robot.camera_image(width, height)
+        return n / (time.perf_counter() - t0)
+    finally:
+        p.disconnect(cid)
+
+
+def train_seconds(steps: int) -> None:
+    """Print the wall time of one LFNet training of ``steps`` environment steps."""
+    torch.set_num_threads(2)
+    cfg = DQNConfig(total_steps=steps, net="LFNet", seed=0, progress=False)
+    env = SimulatedGazeEnv(n_envs=cfg.n_envs, reward="face", seed=0)
+    start = time.perf_counter()
+    agent = train_dqn(env, cfg)
+    seconds = time.perf_counter() - start
+    print(
+        f"LFNet, {steps} steps: {seconds:.0f} s ({steps / seconds:.0f} steps/s); "
+        f"final reward {agent.final_reward:.3f}"
+    )
 
 
 def main() -> None:
@@ -94,23 +139,10 @@ def main() -> None:
     print(f"SimulatedGazeEnv(256)    {many:10.0f} steps/s  ({many / one:.0f}x one environment)")
     nao_steps, nao_frames = nao_rates()
     print(f"NaoGazeEnv               {nao_steps:10.0f} steps/s (no rendering)")
-    print(f"NAO head camera 640x480  {nao_frames:10.1f} frames/s")
+    print(f"NAO head camera 640x480  {nao_frames:10.1f} frames/s (in the scene)")
+    print(f"NAO head camera 640x480  {camera_rate():10.1f} frames/s (NAO and three boxes)")
     if args.train:
-        import torch
-
-        from hri_workbench.gaze.dqn import DQNConfig, train_dqn
-        from hri_workbench.gaze.env import SimulatedGazeEnv
-
-        torch.set_num_threads(2)
-        cfg = DQNConfig(total_steps=args.train, net="LFNet", seed=0, progress=False)
-        env = SimulatedGazeEnv(n_envs=cfg.n_envs, reward="face", seed=0)
-        start = time.perf_counter()
-        agent = train_dqn(env, cfg)
-        seconds = time.perf_counter() - start
-        print(
-            f"LFNet, {args.train} steps: {seconds:.0f} s ({args.train / seconds:.0f} steps/s); "
-            f"final reward {agent.final_reward:.3f}"
-        )
+        train_seconds(args.train)
 
 
 if __name__ == "__main__":
