@@ -1,5 +1,6 @@
-"""Speed of the simulated gaze environment (Appendix A.1), of the NAO scene and of one DQN
-training (§3.6.3).
+"""Speed of the gaze environments and of one DQN training.
+
+The simulated environment (Appendix A.1), the NAO scene and one DQN training (§3.6.3).
 
     .venv/bin/python benchmarks/bench_gaze.py [--steps S] [--train [STEPS]]
 
@@ -85,9 +86,11 @@ def nao_rates(steps: int = 300, frames: int = 20) -> tuple[float, float]:
 
 
 def camera_rate(n: int = 20, width: int = IMAGE_SIZE[0], height: int = IMAGE_SIZE[1]) -> float:
-    """Frames per second of :meth:`NaoRobot.camera_image` (tiny renderer), over ``n`` frames
-    after one warm-up frame, in a scene of NAO, a floor and three person-sized boxes 1.5–2 m in
-    front (its own DIRECT client; the head sweeps a little between frames)."""
+    """Frames per second of :meth:`NaoRobot.camera_image` (tiny renderer).
+
+    Over ``n`` frames after one warm-up frame, in a scene of NAO, a floor and three person-sized
+    boxes 1.5–2 m in front (its own DIRECT client; the head sweeps a little between frames).
+    """
     cid = p.connect(p.DIRECT)
     try:
         robot = NaoRobot(cid)

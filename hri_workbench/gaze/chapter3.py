@@ -1,5 +1,6 @@
-"""The experiments of notebook 03 (thesis §3.6): Tables 3.1–3.5 and Figs. 3.4–3.5 on the
-simulated environment, and part 2's transfer to the NAO scene (§3.6.2).
+"""The experiments of notebook 03 (thesis §3.6): Tables 3.1–3.5 and Figs.
+
+3.4–3.5 on the simulated environment, and part 2's transfer to the NAO scene (§3.6.2).
 
 Every agent is a DQN (:func:`~.dqn.train_dqn`) trained on a fresh
 :class:`~.env.SimulatedGazeEnv` and scored twice:
@@ -83,8 +84,10 @@ _THESIS = "thesis (Simulated)"
 
 
 def make_env(reward: str, n_envs: int, seed: int, sizes: Chapter3Sizes, landmarks: str = "body"):
-    """A :class:`~.env.SimulatedGazeEnv` with the profile's episode length; ``landmarks="face"``
-    observes only the face landmarks (Fig. 3.5)."""
+    """A :class:`~.env.SimulatedGazeEnv` with the profile's episode length.
+
+    ``landmarks="face"`` observes only the face landmarks (Fig. 3.5).
+    """
     return SimulatedGazeEnv(
         n_envs=n_envs,
         reward=reward,
@@ -108,8 +111,10 @@ def train_run(
     progress: bool = False,
     **overrides,
 ) -> Run:
-    """Train one DQN (``overrides`` replace :class:`~.dqn.DQNConfig` fields: ``window``,
-    ``gamma``, ``lstm_size``) and evaluate its greedy policy."""
+    """Train one DQN and evaluate its greedy policy.
+
+    ``overrides`` replace :class:`~.dqn.DQNConfig` fields: ``window``, ``gamma``, ``lstm_size``.
+    """
     cfg = DQNConfig(
         total_steps=sizes.train_steps,
         learning_starts=sizes.learning_starts,
@@ -141,8 +146,9 @@ def run_grid(
     reuse: Runs | None = None,
     progress: bool = True,
 ) -> tuple[pd.DataFrame, Runs]:
-    """Train every row (a dict of :func:`train_run`'s arguments besides ``seed`` and
-    ``sizes``) ``runs`` times with seeds 0 … runs − 1.
+    """Train every row ``runs`` times, with seeds 0 … runs − 1.
+
+    A row is a dict of :func:`train_run`'s arguments besides ``seed`` and ``sizes``.
 
     ``reuse`` holds runs already trained with the same settings (e.g. Table 3.4's LFNet for
     Table 3.1's default window); their first ``runs`` are taken instead of training again.
@@ -179,8 +185,10 @@ def run_table_3_4(sizes: Chapter3Sizes, nets=None, progress: bool = True):
 
 
 def run_study(param: str, values, sizes: Chapter3Sizes, reuse=None, progress: bool = True):
-    """Tables 3.1–3.3: LFNet with the face reward (the setting whose *Simulated* scores match
-    Table 3.4's LFNet/Face, 0.42), one :class:`~.dqn.DQNConfig` field varied.
+    """Tables 3.1–3.3: LFNet with the face reward, one DQN setting varied.
+
+    The setting whose *Simulated* scores match Table 3.4's LFNet/Face, 0.42; ``param`` is the
+    :class:`~.dqn.DQNConfig` field varied.
 
     The thesis's default value of ``param`` (window 5, γ = 0.9, LSTM size 30) is the row of
     Table 3.4 itself: its runs are taken from ``reuse`` (:func:`run_table_3_4`'s second value)
@@ -219,9 +227,10 @@ def run_table_3_5(
     nets=("LFNet", "EFNet"),
     progress: bool = True,
 ):
-    """Table 3.5: the handcrafted policies at equal and infinite speed, on the evaluation
-    episodes, against the trained agents' greedy policies (the ``nets`` of ``runs``, e.g.
-    :func:`run_table_3_4`'s).
+    """Table 3.5: the handcrafted policies against the trained agents.
+
+    The handcrafted policies run at equal and infinite speed on the evaluation episodes, the greedy
+    policies of the ``nets`` of ``runs`` (e.g. :func:`run_table_3_4`'s) at equal speed.
 
     Returns
     -------
@@ -248,8 +257,10 @@ def run_table_3_5(
 
 
 def speaker_terms(agents: dict, sizes: Chapter3Sizes, policies=("Ban+Audio", "Bennewitz")) -> dict:
-    """The terms of eq. (3.1) that agents (name → :class:`~.dqn.Agent`) and handcrafted
-    policies achieve on the speaker-reward evaluation episodes.
+    """The terms of eq. (3.1) that policies achieve with the speaker reward.
+
+    Agents (name → :class:`~.dqn.Agent`) and handcrafted policies, on the speaker-reward evaluation
+    episodes.
 
     Returns
     -------
@@ -271,7 +282,7 @@ def speaker_terms(agents: dict, sizes: Chapter3Sizes, policies=("Ban+Audio", "Be
 
 
 def _scores(table: pd.DataFrame, by) -> pd.DataFrame:
-    """ "mean ± std" of the final and greedy scores over runs, grouped by ``by``."""
+    """The final and greedy scores as "mean ± std" over runs, grouped by ``by``."""
     return pd.concat({score: mean_std(table, score, by)["text"] for score in SCORES}, axis=1)
 
 
@@ -289,8 +300,10 @@ def table_3_4(runs_3_4: pd.DataFrame) -> pd.DataFrame:
 
 
 def study_table(runs: pd.DataFrame, param: str) -> pd.DataFrame:
-    """Tables 3.1–3.3: both scores and the training seconds per value of ``param``, beside the
-    thesis's row."""
+    """Tables 3.1–3.3 laid out: this run's scores beside the thesis's row.
+
+    Both scores and the training seconds per value of ``param``.
+    """
     ours = _scores(runs, param)
     ours["seconds"] = runs.groupby(param)["seconds"].mean().round(1)
     return pd.concat({"this run": ours, _THESIS: STUDIES[param]}, axis=1).sort_index()
@@ -302,8 +315,10 @@ def figure_3_5_table(runs_3_5f: pd.DataFrame) -> pd.DataFrame:
 
 
 def table_3_5(rows_3_5: pd.DataFrame) -> pd.DataFrame:
-    """Table 3.5: the mean reward per step of every policy (reward × speed), beside the
-    thesis's "equal/infinite"."""
+    """Table 3.5 laid out: this run's mean rewards beside the thesis's.
+
+    The mean reward per step of every policy (reward × speed), beside the thesis's "equal/infinite".
+    """
     value = (
         rows_3_5.groupby(["policy", "reward", "speed"])["value"]
         .mean()
@@ -317,8 +332,11 @@ def table_3_5(rows_3_5: pd.DataFrame) -> pd.DataFrame:
 
 
 def summary(runs_3_4: pd.DataFrame, rows_3_5: pd.DataFrame, profile: str) -> dict:
-    """Part 1's figures for ``summary.json``: greedy and final scores by network and reward,
-    the handcrafted policies at equal speed, the mean training time."""
+    """Part 1's figures for ``summary.json``.
+
+    Greedy and final scores by network and reward, the handcrafted policies at equal speed, the mean
+    training time.
+    """
     by = ["net", "reward"]
     equal = rows_3_5[(rows_3_5["speed"] == "equal") & rows_3_5["policy"].isin(HANDCRAFTED)]
     return {
@@ -342,8 +360,11 @@ def summary(runs_3_4: pd.DataFrame, rows_3_5: pd.DataFrame, profile: str) -> dic
 
 
 class _Recorder:
-    """A one-environment NAO vector environment that keeps the viewer frame and the camera
-    image before every step (:meth:`~.nao.env.NaoGazeEnv.frame`, ``render``)."""
+    """A one-environment NAO vector environment that records its episode.
+
+    It keeps the viewer frame and the camera image before every step
+    (:meth:`~.nao.env.NaoGazeEnv.frame`, ``render``).
+    """
 
     def __init__(self, env: NaoGazeEnv) -> None:
         self.env, self.vec = env, env.as_vector()
@@ -372,9 +393,10 @@ def run_transfer(
     progress: bool = True,
     record: tuple | None = None,
 ):
-    """Part 2 (§3.6.2): policies run, without fine-tuning, in the NAO scene
-    (:class:`~.nao.env.NaoGazeEnv`) on ``sizes.nao_episodes`` seeded episodes (seeds
-    ``EVAL_SEED + e``: the same people, speech and noise draws for every policy), at equal speed.
+    """Part 2 (§3.6.2): policies run, without fine-tuning, in the NAO scene.
+
+    In :class:`~.nao.env.NaoGazeEnv`, at equal speed, on ``sizes.nao_episodes`` seeded episodes
+    (seeds ``EVAL_SEED + e``: the same people, speech and noise draws for every policy).
 
     Parameters
     ----------

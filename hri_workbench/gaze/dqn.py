@@ -211,8 +211,11 @@ class DQNConfig:
             check_int(self.threads, "threads (or None)", low=1)
 
     def epsilon(self, step: int | float) -> float:
-        """ε after ``step`` environment transitions: linear from ``eps_start`` at 0 to
-        ``eps_end`` at ``eps_fraction · total_steps``, constant afterwards (§3.6.3)."""
+        """ε after ``step`` environment transitions (§3.6.3).
+
+        Linear from ``eps_start`` at 0 to ``eps_end`` at ``eps_fraction · total_steps``, constant
+        afterwards.
+        """
         frac = min(max(step, 0) / (self.eps_fraction * self.total_steps), 1.0)
         return float(self.eps_start + frac * (self.eps_end - self.eps_start))
 

@@ -185,8 +185,11 @@ class SimulatedGazeEnv(VectorEnv):
         self.theta[idx] = self._faceless_start(idx)
 
     def _faceless_start(self, idx: np.ndarray, candidates: int = 32) -> np.ndarray:
-        """Head orientations with no face in view (§3.6.3): the first of ``candidates``
-        uniform draws that sees no visible face landmark (the one that sees fewest if none)."""
+        """Head orientations with no face in view (§3.6.3).
+
+        The first of ``candidates`` uniform draws that sees no visible face landmark (the one that
+        sees fewest if none).
+        """
         rng = self._rng
         cand = rng.uniform(-1.0, 1.0, size=(len(idx), candidates, 2))
         points = self._landmark_positions(idx)[:, :, list(geo.FACE)]  # (m, p, 5, 2)
@@ -296,8 +299,10 @@ class SimulatedGazeEnv(VectorEnv):
         return self._observe()
 
     def step(self, actions):
-        """Move each head by one step of its action, then advance the world (see the module
-        docstring)."""
+        """Move each head by one step of its action, then advance the world.
+
+        See the module docstring.
+        """
         a = np.asarray(actions)
         if a.shape != (self.num_envs,):
             raise ValueError(f"actions must have shape ({self.num_envs},), got {a.shape}")
@@ -306,8 +311,10 @@ class SimulatedGazeEnv(VectorEnv):
         return self._advance(self.theta + self._deltas[a])
 
     def step_to(self, targets):
-        """Like :meth:`step`, but each head jumps to its target (clipped to [−1, 1]²): the
-        *infinite speed* of Table 3.5."""
+        """Like :meth:`step`, but each head jumps to its target.
+
+        Targets are clipped to [−1, 1]²: the *infinite speed* of Table 3.5.
+        """
         t = np.asarray(targets, dtype=np.float64)
         if t.shape != (self.num_envs, 2):
             raise ValueError(f"targets must have shape ({self.num_envs}, 2), got {t.shape}")
@@ -339,9 +346,11 @@ class SimulatedGazeEnv(VectorEnv):
         return obs, reward.astype(np.float64), terminated, truncated, info
 
     def snapshot(self, i: int = 0) -> dict:
-        """The state of environment ``i`` for drawing (Fig. 3.3): θ, the view's half-size, the
-        active people's landmarks (p, J, 2) with their visibility and detections, heads,
-        who speaks, and the detected speech sources (rows of NaN where none)."""
+        """The state of environment ``i`` for drawing (Fig. 3.3).
+
+        θ, the view's half-size, the active people's landmarks (p, J, 2) with their visibility and
+        detections, heads, who speaks, and the detected speech sources (rows of NaN where none).
+        """
         a = self.active[i]
         return {
             "theta": self.theta[i].copy(),

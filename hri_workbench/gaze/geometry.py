@@ -1,5 +1,6 @@
-"""Fields, view rectangle, grids and head steps of the simulated gaze environment (§3.3, §3.6.3,
-Appendix A.1), derived from NAO.
+"""Fields, view, grids and head steps of the simulated gaze environment, derived from NAO.
+
+§3.3, §3.6.3, Appendix A.1.
 
 The thesis's environment is abstract: the head reaches the field [−1, 1]², people move in
 [−ξ, ξ]² with ξ = 1.4 (§3.6.3), and the camera sees a rectangle F_t centred on the head
@@ -60,15 +61,19 @@ def action_deltas(step=STEP) -> np.ndarray:
 
 
 def in_view(points, theta, view_half=VIEW_HALF) -> np.ndarray:
-    """Whether ``points`` (..., 2) lie in the view rectangle F centred on ``theta``
-    (broadcast against ``points``)."""
+    """Whether ``points`` (..., 2) lie in the view rectangle F centred on ``theta``.
+
+    ``theta`` is broadcast against ``points``.
+    """
     d = np.abs(np.asarray(points) - np.asarray(theta))
     return (d[..., 0] <= view_half[0]) & (d[..., 1] <= view_half[1])
 
 
 def view_cells(points, theta, grid=GRID, view_half=VIEW_HALF) -> tuple[np.ndarray, np.ndarray]:
-    """Visual-grid cell (k, l) of each point, for points inside the view (the caller masks the
-    others; their indices are clipped into the grid)."""
+    """Visual-grid cell (k, l) of each point, for points inside the view.
+
+    The caller masks the others; their indices are clipped into the grid.
+    """
     p = np.asarray(points, dtype=np.float64)
     t = np.asarray(theta, dtype=np.float64)
     x = (p[..., 0] - t[..., 0] + view_half[0]) / (2 * view_half[0])
@@ -79,8 +84,10 @@ def view_cells(points, theta, grid=GRID, view_half=VIEW_HALF) -> tuple[np.ndarra
 
 
 def cell_centres(theta, grid=GRID, view_half=VIEW_HALF) -> np.ndarray:
-    """Field positions of the visual-grid cell centres for head orientation(s) ``theta``
-    (..., 2): shape (..., K, L, 2)."""
+    """Field positions of the visual-grid cell centres for head orientation(s) ``theta``.
+
+    ``theta`` (..., 2) gives shape (..., K, L, 2).
+    """
     t = np.asarray(theta, dtype=np.float64)[..., None, None, :]
     k = (np.arange(grid[0]) + 0.5) / grid[0]
     l = (np.arange(grid[1]) + 0.5) / grid[1]  # noqa: E741
@@ -90,8 +97,10 @@ def cell_centres(theta, grid=GRID, view_half=VIEW_HALF) -> np.ndarray:
 
 
 def audio_columns(u, columns: int = GRID[0]) -> tuple[np.ndarray, np.ndarray]:
-    """Audio-grid column of horizontal positions ``u``, and whether ``u`` is inside the
-    acoustic field [−1, 1] at all."""
+    """Audio-grid column of horizontal positions ``u``, and whether ``u`` is in the field.
+
+    The acoustic field is [−1, 1]; positions outside get the nearest column.
+    """
     u = np.asarray(u, dtype=np.float64)
     k = np.clip(np.floor((u + 1.0) / 2.0 * columns).astype(np.int64), 0, columns - 1)
     return k, np.abs(u) <= 1.0
@@ -103,9 +112,11 @@ def audio_column_centres(columns: int = GRID[0]) -> np.ndarray:
 
 
 def action_towards(theta, target, step=STEP) -> np.ndarray:
-    """The unit action (index into :data:`ACTIONS`) that brings the head closest to ``target``
-    at equal speed (one step per time step): along the axis with the larger offset in steps,
-    and "stay" when the target is within half a step on both axes."""
+    """The unit action that brings the head closest to ``target`` at equal speed.
+
+    An index into :data:`ACTIONS`, one step per time step: along the axis with the larger offset in
+    steps, and "stay" when the target is within half a step on both axes.
+    """
     d = (np.asarray(target, dtype=np.float64) - np.asarray(theta, dtype=np.float64)) / step
     horizontal = np.abs(d[..., 0]) >= np.abs(d[..., 1])
     act = np.where(

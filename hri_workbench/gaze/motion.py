@@ -1,5 +1,7 @@
-"""Algorithm 3's pieces shared by the simulated field (:mod:`.env`) and the NAO scene's crowd
-(:mod:`.nao.people`): A.1's probabilities of moving and the random directions of a stay.
+"""Algorithm 3's pieces shared by the simulated field and the NAO scene's crowd.
+
+A.1's probabilities of moving and the random directions of a stay, for :mod:`.env` and
+:mod:`.nao.people`.
 
 A.1 biases the people's motion so that the robot must find people and then track them: a person
 never seen does not move; one in the field of view F_t moves with probability 95 %; one farther

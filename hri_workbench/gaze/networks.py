@@ -122,6 +122,7 @@ class GazeQNet(nn.Module):
         }
 
     def features(self, batch: dict[str, torch.Tensor]) -> torch.Tensor:
+        """The batch-normalised LSTM output(s) at the last step, (B, n_streams · lstm_size)."""
         raise NotImplementedError
 
     def forward(self, batch: dict[str, torch.Tensor]) -> torch.Tensor:
@@ -146,6 +147,7 @@ class EFNet(GazeQNet):
         self.stream = _Stream(self.n_visual + self.n_audio, self.lstm_size)
 
     def features(self, batch):
+        """The last step's features: visual and audio grids, concatenated, through one LSTM."""
         return self.stream(torch.cat([self._visual(batch), self._audio(batch)], dim=2))
 
 
@@ -161,6 +163,7 @@ class LFNet(GazeQNet):
         self.audio_stream = _Stream(self.n_audio, self.lstm_size)
 
     def features(self, batch):
+        """The last step's features: the visual and the audio LSTM's, concatenated."""
         return torch.cat(
             [self.visual_stream(self._visual(batch)), self.audio_stream(self._audio(batch))], dim=1
         )
@@ -176,6 +179,7 @@ class VisNet(GazeQNet):
         self.stream = _Stream(self.n_visual, self.lstm_size)
 
     def features(self, batch):
+        """The last step's features: the visual LSTM's."""
         return self.stream(self._visual(batch))
 
 
@@ -189,6 +193,7 @@ class AudNet(GazeQNet):
         self.stream = _Stream(self.n_audio, self.lstm_size)
 
     def features(self, batch):
+        """The last step's features: the audio LSTM's."""
         return self.stream(self._audio(batch))
 
 

@@ -1,5 +1,7 @@
-"""The figures of notebook 03: episodes of the simulated environment (Fig. A.1's fields, as in
-Fig. 3.3), the training curves of Figs. 3.4 and 3.5, the α of eq. (3.1), the NAO camera.
+"""The figures of notebook 03.
+
+Episodes of the simulated environment (Fig. A.1's fields, as in Fig. 3.3), the training curves of
+Figs. 3.4 and 3.5, the α of eq. (3.1), the NAO camera.
 
 :func:`draw_frame` draws one :meth:`~.env.SimulatedGazeEnv.snapshot`: the people's field
 [−ξ, ξ]² (black), the reachable field [−1, 1]² (blue), the camera's view F_t (red), each
@@ -65,8 +67,10 @@ def draw_frame(ax, snap: dict, title: str | None = None):
 
 
 def record(env, policy=None, steps: int = 40, seed: int = 0, speed: str = "equal") -> list:
-    """Run environment 0 of ``env`` (a :class:`~.env.SimulatedGazeEnv`) for ``steps`` steps
-    and keep its snapshots (with the step's reward under ``"reward"``).
+    """Run environment 0 of ``env`` for ``steps`` steps and keep its snapshots.
+
+    ``env`` is a :class:`~.env.SimulatedGazeEnv`; each snapshot has the step's reward under
+    ``"reward"``.
 
     ``policy`` is an object with ``reset(obs)`` and ``act(obs, info)`` (a trained agent's
     policy or a handcrafted one, which has ``act_target`` for ``speed="infinite"``); None
@@ -121,9 +125,11 @@ def _mean_curve(runs) -> pd.Series:
 
 
 def training_curves(runs):
-    """Fig. 3.4: the mean reward per step during training of every network, one panel per
-    reward (``runs``: :func:`~.chapter3.run_table_3_4`'s :class:`~.runs.Runs`); returns the
-    Figure."""
+    """Fig. 3.4: the mean reward per step during training of every network.
+
+    One panel per reward (``runs``: :func:`~.chapter3.run_table_3_4`'s :class:`~.runs.Runs`);
+    returns the Figure.
+    """
     fig, axes = plt.subplots(1, len(REWARDS), figsize=(10, 3.2), sharex=True)
     for ax, reward in zip(axes, REWARDS, strict=True):
         for settings, trained in runs:
@@ -138,8 +144,11 @@ def training_curves(runs):
 
 
 def landmark_curves(runs):
-    """Fig. 3.5: LFNet's training curves with full-body landmarks (solid) and faces only
-    (dashed), per reward (``runs``: :func:`~.chapter3.run_figure_3_5`'s); returns the Figure."""
+    """Fig. 3.5: LFNet's training curves, full-body landmarks against faces only.
+
+    Full body solid, faces only dashed, per reward (``runs``: :func:`~.chapter3.run_figure_3_5`'s);
+    returns the Figure.
+    """
     fig, ax = plt.subplots(figsize=(6, 3.2))
     for settings, trained in runs:
         landmarks, reward = settings.get("landmarks", "body"), settings["reward"]
@@ -159,8 +168,10 @@ def landmark_curves(runs):
 
 
 def speaker_weight_bars(terms: dict, alpha: float = 1.0):
-    """The reward F + α Σ of eq. (3.1) per policy, stacked, from the terms each achieved
-    (:func:`~.chapter3.speaker_terms`); returns the Figure."""
+    """The reward F + α Σ of eq. (3.1) per policy, stacked.
+
+    From the terms each achieved (:func:`~.chapter3.speaker_terms`); returns the Figure.
+    """
     names = list(terms)
     faces = np.array([terms[n][0] for n in names])
     speaker = np.array([terms[n][1] for n in names])
@@ -174,9 +185,11 @@ def speaker_weight_bars(terms: dict, alpha: float = 1.0):
 
 
 def camera_strip(recording: dict, count: int = 6):
-    """``count`` of a recorded NAO episode's head-camera images, evenly spread, with their
-    scene times (Fig. 3.7; ``recording`` from :func:`~.chapter3.run_transfer`); returns the
-    Figure."""
+    """Fig. 3.7: a recorded NAO episode's head-camera images, with their scene times.
+
+    ``count`` images, evenly spread (``recording`` from :func:`~.chapter3.run_transfer`); returns
+    the Figure.
+    """
     images, frames = recording["images"], recording["frames"]
     picks = np.linspace(0, len(images) - 1, count).astype(int)
     fig, axes = plt.subplots(1, len(picks), figsize=(2.4 * len(picks), 2.1))

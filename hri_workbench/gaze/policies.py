@@ -43,6 +43,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .evaluation import Evaluation as EvaluationResult
+from .evaluation import evaluate as evaluate_policy
 from .geometry import (
     ACTIONS,
     FACE,
@@ -55,8 +57,6 @@ from .geometry import (
     audio_columns,
     cell_centres,
 )
-from .evaluation import Evaluation as EvaluationResult
-from .evaluation import evaluate as evaluate_policy
 
 __all__ = [
     "HANDCRAFTED",
@@ -90,8 +90,10 @@ def _theta(obs) -> np.ndarray:
 
 
 def face_cells(visual) -> np.ndarray:
-    """Cells of the visual grid holding a face landmark (nose, eyes or ears; §3.3):
-    bool array (n, K, L)."""
+    """Cells of the visual grid holding a face landmark: bool array (n, K, L).
+
+    A face landmark is the nose, an eye or an ear (§3.3).
+    """
     return np.asarray(visual)[..., list(FACE)].astype(bool).any(axis=-1)
 
 
@@ -128,16 +130,20 @@ def lit_columns(audio) -> np.ndarray:
 
 
 def _nearest_column(allowed, u) -> tuple[np.ndarray, np.ndarray]:
-    """Among the ``allowed`` (n, K) audio columns, the one whose centre is nearest to ``u``
-    (n,); and whether there is any."""
+    """Among the ``allowed`` (n, K) audio columns, the one whose centre is nearest to ``u`` (n,).
+
+    And whether there is any.
+    """
     centres = audio_column_centres(allowed.shape[1])
     dist = np.where(allowed, np.abs(centres[None, :] - u[:, None]), np.inf)
     return dist.argmin(axis=1), allowed.any(axis=1)
 
 
 def _reached(theta, target) -> np.ndarray:
-    """Whether ``target`` is within half a step of θ on both axes (where
-    :func:`~.geometry.action_towards` says "stay"). Broadcasts; NaN targets are not reached."""
+    """Whether ``target`` is within half a step of θ on both axes.
+
+    Where :func:`~.geometry.action_towards` says "stay". Broadcasts; NaN targets are not reached.
+    """
     d = np.abs(np.asarray(target) - np.asarray(theta)) / _STEP
     return (d <= 0.5).all(axis=-1)
 
@@ -173,17 +179,21 @@ class HandcraftedPolicy:
 
     # -- memory ------------------------------------------------------------------------------
     def reset(self, obs, seed=None) -> None:
-        """Clear the memory of every environment (call after ``env.reset``); ``seed``, if
-        given, reseeds the policy's generator."""
+        """Clear the memory of every environment (call after ``env.reset``).
+
+        ``seed``, if given, reseeds the policy's generator.
+        """
         if seed is not None:
             self.rng = np.random.default_rng(seed)
         self.n_envs = _theta(obs).shape[0]
         self._init_memory(self.n_envs)
 
     def reset_done(self, mask, obs=None) -> None:
-        """Clear the memory of the environments whose episode ended (bool ``mask`` (n,));
-        ``obs`` is the new episodes' first observation (unused by the memories here, which
-        start empty)."""
+        """Clear the memory of the environments whose episode ended (bool ``mask`` (n,)).
+
+        ``obs`` is the new episodes' first observation (unused by the memories here, which start
+        empty).
+        """
         mask = np.asarray(mask, dtype=bool).reshape(-1)
         if self.n_envs is None or self.n_envs != mask.shape[0]:
             self.n_envs = mask.shape[0]
@@ -214,14 +224,18 @@ class HandcraftedPolicy:
         return np.asarray(self._target(obs, theta), dtype=np.float64)
 
     def act(self, obs, info=None) -> np.ndarray:
-        """*Equal* speed (§3.6.5): the unit action (n,) towards :meth:`target`, one step per
-        time step like the agent (:func:`~.geometry.action_towards`)."""
+        """*Equal* speed (§3.6.5): the unit action (n,) towards :meth:`target`.
+
+        One step per time step like the agent (:func:`~.geometry.action_towards`).
+        """
         theta = _theta(obs)
         return action_towards(theta, self.target(obs, info))
 
     def act_target(self, obs, info=None) -> np.ndarray:
-        """*Infinite* speed (§3.6.5): :meth:`target` clipped to the reachable field [−1, 1]²,
-        where the head jumps with ``env.step_to``."""
+        """*Infinite* speed (§3.6.5): :meth:`target` clipped to the reachable field [−1, 1]².
+
+        The head jumps there with ``env.step_to``.
+        """
         return np.clip(self.target(obs, info), -1.0, 1.0)
 
     def _target(self, obs, theta: np.ndarray) -> np.ndarray:
@@ -229,9 +243,11 @@ class HandcraftedPolicy:
 
     # -- shared pieces -----------------------------------------------------------------------
     def _random_step(self, theta: np.ndarray) -> np.ndarray:
-        """*Rand*: a uniformly random action of 𝒜 (stay included), as a target one
-        displacement away. A random action has no target of its own; at infinite speed the
-        head therefore moves by the same single random step."""
+        """*Rand*: a uniformly random action of 𝒜 (stay included), as a target.
+
+        The target is one displacement away. A random action has no target of its own; at infinite
+        speed the head therefore moves by the same single random step.
+        """
         a = self.rng.integers(0, len(ACTIONS), size=theta.shape[0])
         return theta + _DELTAS[a]
 
@@ -240,8 +256,10 @@ class HandcraftedPolicy:
 
 
 class RandomPolicy(HandcraftedPolicy):
-    """Reference policy: a uniformly random action of 𝒜 = {∅, ←, ↑, →, ↓} at every step (at
-    infinite speed, the same single random step)."""
+    """Reference policy: a uniformly random action of 𝒜 = {∅, ←, ↑, →, ↓} at every step.
+
+    At infinite speed, the same single random step.
+    """
 
     name = "Random"
 
@@ -449,9 +467,11 @@ class BennewitzPolicy(HandcraftedPolicy):
         return np.where(speech[:, None], speech_target, out)
 
     def _vertical_step(self, v, vdir):
-        """One step of the vertical random walk: ``walk_jump`` (at equal speed
-        :func:`~.geometry.action_towards` turns it into one ↑ or ↓), reflected at the field's
-        edge."""
+        """One step of the vertical random walk, reflected at the field's edge.
+
+        ``walk_jump`` long (at equal speed :func:`~.geometry.action_towards` turns it into one ↑ or
+        ↓).
+        """
         leaves = np.abs(v + vdir * _STEP[1]) > 1.0
         return np.where(leaves, -vdir, vdir) * self.walk_jump
 

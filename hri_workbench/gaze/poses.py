@@ -195,6 +195,8 @@ def _cached(n: int, seed: int) -> tuple[PoseSet, np.ndarray]:
 
 
 def distance_matrix(n: int = 2000, seed: int = 0) -> tuple[PoseSet, np.ndarray]:
-    """The pose set of :func:`make_pose_set` and its P × P matrix of eq.-(A.1) distances
-    (float32; computed once per ``(n, seed)`` in a process and kept)."""
+    """The pose set of :func:`make_pose_set` and its P × P matrix of eq.-(A.1) distances.
+
+    Float32; computed once per ``(n, seed)`` in a process and kept.
+    """
     return _cached(int(n), int(seed))

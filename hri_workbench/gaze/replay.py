@@ -94,8 +94,11 @@ class ReplayBuffer:
         self.size = min(self.size + n, self.capacity)
 
     def get(self, idx: np.ndarray) -> dict[str, np.ndarray]:
-        """Transitions ``idx``: dict with ``motor`` (B, W+1, 2) float32, ``visual`` and
-        ``audio`` (B, W+1, ...) uint8, ``actions``, ``rewards``, ``terminated`` (B,)."""
+        """Transitions ``idx``, unpacked.
+
+        A dict with ``motor`` (B, W+1, 2) float32, ``visual`` and ``audio`` (B, W+1, ...) uint8,
+        ``actions``, ``rewards``, ``terminated`` (B,).
+        """
         idx = np.asarray(idx)
         out = {
             key: np.unpackbits(self.packed[key][idx], axis=1, count=self._bits[key]).reshape(

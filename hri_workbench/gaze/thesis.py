@@ -84,7 +84,7 @@ THESIS_TABLE_3_5 = pd.concat(
 
 
 def _beats(claim: str, ours: tuple[float, float], thesis=None) -> Claim:
-    """ "A scores higher than B": this run's scores to 3 decimals, the thesis's to its 2."""
+    """A claim that A scores higher than B: this run's scores to 3 decimals, the thesis's to 2."""
     c = Claim.versus(claim, ours, lower_is_better=False, fmt="{:.3f}")
     text = "" if thesis is None else " vs ".join(f"{float(v):.2f}" for v in thesis)
     return dataclasses.replace(c, thesis=text)
@@ -155,8 +155,9 @@ def claims(
 
 
 def nao_claims(rows_nao: pd.DataFrame) -> list[Claim]:
-    """Part 2's claim (§3.6.5, Fig. 3.7: shown qualitatively): the agents trained in simulation
-    beat the handcrafted policies in the NAO scene, per reward.
+    """Part 2's claims: the agents beat the handcrafted policies in the NAO scene.
+
+    Per reward; the thesis shows it qualitatively (§3.6.5, Fig. 3.7).
 
     Parameters
     ----------

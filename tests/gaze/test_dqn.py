@@ -153,5 +153,5 @@ def test_the_saved_file_is_a_plain_dict_of_format_1(tmp_path, trained):
         "seconds",
     }  # fmt: skip
     torch.save({**state, "format": 2}, tmp_path / "other.pt")
-    with pytest.raises(ValueError, match="not an agent saved by Agent.save"):
+    with pytest.raises(ValueError, match=r"not an agent saved by Agent\.save"):
         Agent.load(tmp_path / "other.pt")

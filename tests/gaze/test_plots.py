@@ -23,13 +23,17 @@ class _Agent:
 def _runs(rows):
     runs = Runs()
     for settings in rows:
-        runs.add(settings, [Run(_Agent([0.1, 0.3]), 0, 0, None), Run(_Agent([0.3, 0.5]), 0, 0, None)])
+        runs.add(
+            settings, [Run(_Agent([0.1, 0.3]), 0, 0, None), Run(_Agent([0.3, 0.5]), 0, 0, None)]
+        )
     return runs
 
 
 def test_training_curves_draw_the_mean_of_the_runs_per_network_and_reward():
     nets = ("AudNet", "LFNet")
-    fig = plots.training_curves(_runs([{"net": n, "reward": r} for r in ("face", "speaker") for n in nets]))
+    fig = plots.training_curves(
+        _runs([{"net": n, "reward": r} for r in ("face", "speaker") for n in nets])
+    )
     for ax in fig.axes:
         assert [line.get_label() for line in ax.lines] == list(nets)
         np.testing.assert_allclose(ax.lines[0].get_ydata(), [0.2, 0.4])
@@ -38,7 +42,12 @@ def test_training_curves_draw_the_mean_of_the_runs_per_network_and_reward():
 
 def test_landmark_curves_dash_the_faces_only_runs():
     fig = plots.landmark_curves(
-        _runs([{"net": "LFNet", "reward": "face"}, {"net": "LFNet", "reward": "face", "landmarks": "face"}])
+        _runs(
+            [
+                {"net": "LFNet", "reward": "face"},
+                {"net": "LFNet", "reward": "face", "landmarks": "face"},
+            ]
+        )
     )
     assert [line.get_linestyle() for line in fig.axes[0].lines] == ["-", "--"]
     plt.close(fig)

@@ -1,6 +1,8 @@
-"""meshcat's parts the viewer uses, imported once without the DeprecationWarning that meshcat
-0.3.2 raises on import (its server module imports ``zmq.eventloop.ioloop``, deprecated since
-pyzmq 17)."""
+"""The parts of meshcat the viewer uses, imported once and quietly.
+
+Without the DeprecationWarning that meshcat 0.3.2 raises on import (its server module imports
+``zmq.eventloop.ioloop``, deprecated since pyzmq 17).
+"""
 
 from __future__ import annotations
 

@@ -31,7 +31,7 @@ class LocalBridge(zmqserver.ZMQWebSocketBridge):
     """meshcat's bridge with its web server listening on 127.0.0.1 only."""
 
     def make_app(self):
-        """meshcat's tornado application, whose ``listen`` binds to 127.0.0.1."""
+        """Meshcat's tornado application, whose ``listen`` binds to 127.0.0.1."""
         app = super().make_app()
         listen = app.listen
         app.listen = lambda port, **kw: listen(port, address="127.0.0.1", **kw)

@@ -1,5 +1,7 @@
-"""A small demonstration scene for the viewer (:func:`frames_demo`): a box robot whose head
-turns from one person to the other, and two capsule people, who speak one after the other.
+"""A small demonstration scene for the viewer (:func:`frames_demo`).
+
+A box robot whose head turns from one person to the other, and two capsule people, who speak one
+after the other.
 
 The robot's figures are NAO's (:mod:`.robot`): the HeadYaw axis 0.4596 m above the soles and the
 top camera in the head frame (Aldebaran, NAO documentation: joints, video camera).
@@ -42,8 +44,10 @@ def camera_pose_from_head(head_pose: np.ndarray) -> np.ndarray:
 
 
 def frames_demo(n_frames: int = 24, dt: float = 0.25) -> list[dict]:
-    """A short scene built in a DIRECT pybullet client: a box robot whose head sphere turns from
-    one person to the other, and two capsule people, who speak one after the other.
+    """A short scene of a box robot and two people, built in a DIRECT pybullet client.
+
+    The robot's head sphere turns from one person to the other; the two capsule people speak one
+    after the other.
 
     Parameters
     ----------

@@ -21,11 +21,12 @@ thesis's pose detector (ref. [18]) and sound-source localisation (ref. [103]):
   image (a person's source is their head).
 
 Observation and action spaces are exactly :class:`~hri_workbench.gaze.env.SimulatedGazeEnv`'s
-(:func:`~hri_workbench.gaze.contract.gaze_spaces`; θ = (−HeadYaw, −HeadPitch) / 90° in field units; HeadYaw limited to the 180° motor field of
-§3.6.3, HeadPitch to NAO's limits), so an agent trained in part 1 runs unchanged. An action
-turns HeadYaw by 0.15 rad or HeadPitch by 0.10 rad (§3.6.3); one step is 0.3 s of scene time.
-:meth:`NaoGazeEnv.as_vector` wraps the environment in the one-environment vector API that
-part 1's evaluation loops use.
+(:func:`~hri_workbench.gaze.contract.gaze_spaces`; θ = (−HeadYaw, −HeadPitch) / 90° in field
+units; HeadYaw limited to the 180° motor field of §3.6.3, HeadPitch to NAO's limits), so an
+agent trained in part 1 runs unchanged. An action turns HeadYaw by 0.15 rad or HeadPitch by
+0.10 rad (§3.6.3); one step is 0.3 s of scene time. :meth:`NaoGazeEnv.as_vector` wraps the
+environment in the one-environment vector API that part 1's evaluation loop uses
+(:func:`~hri_workbench.gaze.evaluation.evaluate`).
 """
 
 from __future__ import annotations
@@ -43,7 +44,7 @@ from hri_workbench.data.humanoid import visible_from
 from ...validation import check_choice, check_int, check_real
 from .. import geometry as geo
 from ..config import PerceptionConfig
-from ..contract import SPEAKER_ALPHA, gaze_spaces, speaker_weight
+from ..contract import gaze_spaces, speaker_weight
 from .people import STEP_SECONDS, Crowd, CrowdConfig
 from .robot import HEAD_PITCH_LIMITS, IMAGE_SIZE, NaoRobot
 from .scene_frames import shapes_from_pybullet
@@ -180,8 +181,11 @@ class NaoGazeEnv(gym.Env):
         return det, visual
 
     def _speech(self, n: int):
-        """The heard speakers (n,), the sources' azimuths, W_t, and whether a heard source is
-        in the image (Σ of eq. 3.1)."""
+        """The speech observation: heard speakers, sources, W_t, Σ.
+
+        The heard speakers (n,), the sources' azimuths, the audio grid W_t, and whether a heard
+        source is in the image (Σ of eq. 3.1).
+        """
         rng, sense = self.np_random, self.perception
         # the speaking people's azimuths relative to the body, and a false source
         heard = self.crowd.speaking & (rng.random(n) >= sense.ssl_miss)
@@ -216,6 +220,7 @@ class NaoGazeEnv(gym.Env):
     # gymnasium API
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        """New people, and the head turned where it sees no face (§3.6.3)."""
         super().reset(seed=seed)
         self.crowd.reset(self.np_random)
         self.t = 0
@@ -228,6 +233,7 @@ class NaoGazeEnv(gym.Env):
         return self._observe()
 
     def step(self, action):
+        """Turn the head by one step of ``action``, then move the people and observe."""
         if not self.action_space.contains(action):
             raise ValueError(f"action must be in {self.action_space}, got {action!r}")
         return self._advance(self.theta + geo.action_deltas()[int(action)])
@@ -278,19 +284,23 @@ class NaoGazeEnv(gym.Env):
         }
 
     def close(self):
+        """Disconnect the scene's pybullet client (safe to call more than once)."""
         if not self._closed and p.isConnected(physicsClientId=self.client):
             p.disconnect(physicsClientId=self.client)
         self._closed = True
 
     def as_vector(self) -> NaoVectorEnv:
-        """This environment behind part 1's one-environment vector API."""
+        """The environment behind part 1's one-environment vector API (:class:`NaoVectorEnv`)."""
         return NaoVectorEnv(self)
 
 
 class NaoVectorEnv(VectorEnv):
-    """One :class:`NaoGazeEnv` with :class:`~hri_workbench.gaze.env.SimulatedGazeEnv`'s
-    vector API (leading axis of 1, ``step_to``, same-step autoreset with ``final_obs``), so
-    that part 1's agents and evaluation loops run on it unchanged."""
+    """One :class:`NaoGazeEnv` behind part 1's vector API.
+
+    The API of :class:`~hri_workbench.gaze.env.SimulatedGazeEnv` (leading axis of 1, ``step_to``,
+    same-step autoreset with ``final_obs``), so that part 1's agents and evaluation loops run on it
+    unchanged.
+    """
 
     metadata: ClassVar[dict] = {"autoreset_mode": AutoresetMode.SAME_STEP}
 
@@ -311,6 +321,7 @@ class NaoVectorEnv(VectorEnv):
         )
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        """The environment's reset, batched."""
         return self._batch(*self.env.reset(seed=seed, options=options))
 
     def _finish(self, result):
@@ -329,14 +340,16 @@ class NaoVectorEnv(VectorEnv):
         )
 
     def step(self, actions):
+        """One step of the action (1,); an ended episode resets in the same step."""
         a = np.asarray(actions).reshape(-1)
         if a.shape != (1,):
             raise ValueError(f"actions must have shape (1,), got {np.asarray(actions).shape}")
         return self._finish(self.env.step(int(a[0])))
 
     def step_to(self, targets):
+        """The head jumps to ``targets`` (1, 2) (infinite speed, Table 3.5)."""
         return self._finish(self.env.step_to(np.asarray(targets, dtype=np.float64).reshape(2)))
 
     def close(self, **kwargs):
+        """Close the environment."""
         self.env.close()
-

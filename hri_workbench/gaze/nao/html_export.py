@@ -1,5 +1,6 @@
-"""Static HTML export of the meshcat scene: one self-contained page that needs no server and
-fetches nothing (DESIGN §7), written atomically.
+"""Static HTML export of the meshcat scene, written atomically.
+
+One self-contained page that needs no server and fetches nothing (DESIGN §7).
 
 meshcat 0.3.2 inlines its JavaScript bundle in its static HTML; the only URL left in it is the
 XHTML namespace of three.js's ``document.createElementNS("http://www.w3.org/1999/xhtml", ...)``,
@@ -29,7 +30,7 @@ _XHTML_CREATE = 'document.createElementNS("http://www.w3.org/1999/xhtml",'
 
 
 def self_contained_html(html: str) -> str:
-    """meshcat's static HTML made free of external URLs.
+    """Meshcat's static HTML made free of external URLs.
 
     The websocket address ``ws://${location.host}`` of ``Viewer.connect`` (the serving page's
     own host; the static page never connects) is left as it is.

@@ -262,9 +262,11 @@ class Crowd:
         return np.where(away, rng.uniform(-np.pi, np.pi, n), rng.normal(0.0, 0.3, n))
 
     def reset(self, rng: np.random.Generator | int | None = None) -> None:
-        """New people for a new episode: their number, body shapes, positions, velocities,
-        speakers. Removes the previous humanoids. ``rng`` (a generator or a seed) becomes the
-        crowd's generator for this episode and its steps; without it the crowd's own goes on."""
+        """New people for a new episode: their number, body shapes, positions, velocities, speakers.
+
+        Removes the previous humanoids. ``rng`` (a generator or a seed) becomes the crowd's
+        generator for this episode and its steps; without it the crowd's own goes on.
+        """
         c = self.config
         if rng is not None:
             self._rng = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
@@ -303,8 +305,10 @@ class Crowd:
         self._apply_poses()
 
     def place(self, azimuths, distances, velocities=None, seen=None) -> None:
-        """Put the current people at given azimuths (rad) and distances (m), optionally with
-        velocities (n, 2) (tangential, radial; m/s) and ``seen`` flags, for scripted scenes."""
+        """Put the current people at given azimuths (rad) and distances (m), for scripted scenes.
+
+        Optionally with velocities (n, 2) (tangential, radial; m/s) and ``seen`` flags.
+        """
         c = self.config
         n = self.n
         a = np.asarray(azimuths, dtype=np.float64).reshape(-1)
@@ -473,8 +477,10 @@ class Crowd:
 
     @property
     def arms(self) -> np.ndarray:
-        """(n, 6) the arms' gesture angles (left, right shoulder flexion; left, right elbow;
-        left, right abduction; radians), before the walking swing is added."""
+        """(n, 6) the arms' gesture angles (radians), before the walking swing is added.
+
+        Left, right shoulder flexion; left, right elbow; left, right abduction.
+        """
         return self._arms.copy()
 
     @property
@@ -514,8 +520,10 @@ class Crowd:
         return np.stack([h.landmarks() for h in self.humanoids])
 
     def landmark_depths(self) -> np.ndarray:
-        """(n, 18) how deep each landmark lies inside its link
-        (:meth:`~hri_workbench.data.humanoid.Humanoid.landmark_depths`)."""
+        """(n, 18) how deep each landmark lies inside its link.
+
+        See :meth:`~hri_workbench.data.humanoid.Humanoid.landmark_depths`.
+        """
         if not self.humanoids:
             return np.zeros((0, geo.J))
         return np.stack([h.landmark_depths() for h in self.humanoids])
@@ -527,8 +535,10 @@ class Crowd:
         return np.stack([h.head() for h in self.humanoids])
 
     def heads_uv(self) -> np.ndarray:
-        """(n, 2) the heads' directions from the robot's head in part-1 field units: u = −a /
-        (π/2) (to the right), v = elevation above ``head_height`` / (π/2)."""
+        """(n, 2) the heads' directions from the robot's head in part-1 field units.
+
+        u = −a / (π/2) (to the right), v = elevation above ``head_height`` / (π/2).
+        """
         if not self.humanoids:
             return np.zeros((0, 2))
         z = self.heads()[:, 2]

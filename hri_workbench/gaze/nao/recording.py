@@ -55,8 +55,10 @@ def check_frames(frames: Sequence[dict]) -> tuple[list[dict], dict[str, dict]]:
 
 
 def moving_shapes(checked: list[dict], shapes: dict[str, dict]) -> dict[str, list]:
-    """The pose of each drawn shape in every frame (None where absent), for the shapes that
-    move or disappear at some frame."""
+    """The pose of each drawn shape in every frame, for the shapes that move or disappear.
+
+    None where a shape is absent from a frame.
+    """
     poses: dict[str, list] = {name: [] for name in shapes}
     for fr in checked:
         here = {s["name"]: s["pose"] for s in fr["shapes"]}

@@ -258,8 +258,10 @@ def urdf_text() -> str:
 
 
 def write_urdf(path) -> Path:
-    """Write :func:`urdf_text` to ``path`` (through a temporary file and ``os.replace``, so a
-    reader never sees half a file); returns the path."""
+    """Write :func:`urdf_text` to ``path``; returns the path.
+
+    Through a temporary file and ``os.replace``, so a reader never sees half a file.
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
@@ -389,8 +391,10 @@ class NaoRobot:
         return pos, rot @ _OPTICAL
 
     def microphone_positions(self) -> np.ndarray:
-        """World positions (4, 3) of the front, rear, left and right microphones (the order of
-        ``MICROPHONE_NAMES``)."""
+        """World positions (4, 3) of the front, rear, left and right microphones.
+
+        In the order of ``MICROPHONE_NAMES``.
+        """
         states = p.getLinkStates(
             self.body_id, self._mics, computeForwardKinematics=True,
             physicsClientId=self.client_id,
@@ -429,8 +433,10 @@ class NaoRobot:
     def in_image(
         pixels, depth, width: int = IMAGE_SIZE[0], height: int = IMAGE_SIZE[1]
     ) -> np.ndarray:
-        """Mask of the projected points that the camera sees: depth > 0 and
-        0 ≤ u < ``width``, 0 ≤ v < ``height``."""
+        """Mask of the projected points that the camera sees.
+
+        Depth > 0 and 0 ≤ u < ``width``, 0 ≤ v < ``height``.
+        """
         px = np.asarray(pixels, dtype=np.float64)
         d = np.asarray(depth, dtype=np.float64)
         if px.shape[-1:] != (2,) or px.shape[:-1] != d.shape:
@@ -446,9 +452,11 @@ class NaoRobot:
             )  # fmt: skip
 
     def view_matrix(self) -> list[float]:
-        """The OpenGL view matrix of the top camera (16 floats, column-major, as
-        ``p.getCameraImage`` takes it): eye at the optical centre, looking along the optical
-        axis, the image's up = −down."""
+        """The OpenGL view matrix of the top camera.
+
+        16 floats, column-major, as ``p.getCameraImage`` takes it: eye at the optical centre,
+        looking along the optical axis, the image's up = −down.
+        """
         pos, rot = self.camera_pose()
         gl = np.column_stack([rot[:, 0], -rot[:, 1], -rot[:, 2]])  # right, up, backwards
         view = np.eye(4)

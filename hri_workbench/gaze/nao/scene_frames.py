@@ -1,5 +1,6 @@
-"""Scene frames: the plain data that the meshcat viewer draws (:mod:`.viewer`), read off a
-pybullet client (:func:`shapes_from_pybullet`) and checked (:func:`check_frame`).
+"""Scene frames: the plain data that the meshcat viewer draws (:mod:`.viewer`).
+
+Read off a pybullet client (:func:`shapes_from_pybullet`) and checked (:func:`check_frame`).
 
 The viewer knows nothing of the robot or the people: any simulation can produce frames::
 

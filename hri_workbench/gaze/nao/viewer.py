@@ -1,6 +1,7 @@
-"""A meshcat viewer that mirrors the pybullet NAO scene (thesis Ch. 3, §3.6.2–3.6.3): the robot
-with its moving head, the people, the camera's field of view, the gaze ray and a marker on whoever
-speaks — live in JupyterLab, or exported as one self-contained HTML animation.
+"""A meshcat viewer that mirrors the pybullet NAO scene (thesis Ch. 3, §3.6.2–3.6.3).
+
+The robot with its moving head, the people, the camera's field of view, the gaze ray and a marker on
+whoever speaks — live in JupyterLab, or exported as one self-contained HTML animation.
 
 The viewer draws *scene frames*, plain data that any simulation can produce
 (:mod:`.scene_frames`; :func:`shapes_from_pybullet` reads them off a pybullet client). Its
@@ -196,8 +197,9 @@ class Viewer:
             return call()
         except zmq.Again as exc:
             self._connect()  # a REQ socket that timed out cannot be reused
+            wait = _ANSWER_MS // 1000
             raise RuntimeError(
-                f"the meshcat server at {self._window.zmq_url} did not answer in {_ANSWER_MS // 1000} s"
+                f"the meshcat server at {self._window.zmq_url} did not answer in {wait} s"
             ) from exc
 
     def _set_object(self, path: str, geometry, material=None) -> None:
@@ -240,8 +242,9 @@ class Viewer:
     def set_view(
         self, eye: Sequence[float] = DEFAULT_EYE, target: Sequence[float] = DEFAULT_TARGET
     ) -> None:
-        """Place the browser's camera at ``eye``, looking at and orbiting ``target`` (world frame,
-        metres).
+        """Place the browser's camera at ``eye``, looking at and orbiting ``target``.
+
+        Both in the world frame, metres.
 
         meshcat 0.3.2's orbit controls always look at the origin of the three.js scene and their
         target cannot be set from Python; so the scene (``/meshcat``, meshcat's ``/Grid`` and
@@ -398,8 +401,9 @@ class Viewer:
         return self_contained_html(self._request(lambda: self._vis.static_html()))
 
     def save_html(self, path: str | os.PathLike) -> Path:
-        """Write :meth:`static_html` to ``path`` (:func:`~.html_export.write_html`: through a
-        temporary file and ``os.replace``).
+        """Write :meth:`static_html` to ``path``.
+
+        Through a temporary file and ``os.replace`` (:func:`~.html_export.write_html`).
 
         Returns
         -------
@@ -409,8 +413,10 @@ class Viewer:
         return write_html(path, self.static_html())
 
     def render_static(self, height: int = 400):
-        """A notebook cell's snapshot of the scene (IPython HTML, the page in an iframe
-        ``srcdoc``): still interactive and animated, needs no server once rendered."""
+        """A notebook cell's snapshot of the scene, which needs no server once rendered.
+
+        IPython HTML, the page in an iframe ``srcdoc``: still interactive and animated.
+        """
         # IPython only here, on demand: the package imports no IPython at module level (DESIGN §2)
         from IPython.display import HTML
 
@@ -421,15 +427,19 @@ class Viewer:
         )
 
     def jupyter_cell(self, height: int = 400):
-        """A live notebook view (IPython HTML, an iframe on :meth:`url`): needs a front end on
-        this machine, since the server listens on 127.0.0.1 only."""
+        """A live notebook view (IPython HTML, an iframe on :meth:`url`).
+
+        It needs a front end on this machine, since the server listens on 127.0.0.1 only.
+        """
         if self.closed:
             raise RuntimeError("the viewer is closed")
         return self._vis.jupyter_cell(height=int(height))
 
     def close(self) -> None:
-        """Close the connection and end the server this viewer started
-        (:func:`~.meshcat_server.stop_server`). Safe to call more than once."""
+        """Close the connection and end the server this viewer started.
+
+        (:func:`~.meshcat_server.stop_server`). Safe to call more than once.
+        """
         self._finalizer()
 
     def __enter__(self) -> Viewer:

@@ -87,4 +87,3 @@ def alive():
 def wait_gone():
     """``wait_gone(pid, seconds=10)``: poll until the process has ended; whether it did."""
     return _wait_gone
-

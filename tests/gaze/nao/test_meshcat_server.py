@@ -57,7 +57,9 @@ def test_a_viewer_on_another_viewers_server_leaves_it_running(demo_frames, alive
         guest.show(demo_frames[0])
         guest.close()
         assert guest.closed and alive(owner.server_pid)
-        names = {c["path"] for c in meshcat_commands(owner.static_html()) if c["type"] == "set_object"}
+        names = {
+            c["path"] for c in meshcat_commands(owner.static_html()) if c["type"] == "set_object"
+        }
         assert f"{ROOT}/shapes/body0/link-1/0/box" in names  # the guest drew into it
     assert not alive(owner.server_pid)
 
@@ -90,7 +92,7 @@ def test_a_server_that_gives_no_url_in_time_is_ended_and_reported(alive, monkeyp
         return started[-1]
 
     monkeypatch.setattr(meshcat_server.subprocess, "Popen", spy)
-    with pytest.raises(RuntimeError, match="gave no URL in 0.0 s"):
+    with pytest.raises(RuntimeError, match=r"gave no URL in 0\.0 s"):
         meshcat_server.start_server(timeout=0.0)
     assert len(started) == 1 and not alive(started[0].pid)
     assert meshcat_server.SERVER_SCRIPT.is_file()

@@ -130,7 +130,9 @@ def test_frames_are_checked_and_errors_name_the_bad_entry():
 def test_the_frustum_and_the_gaze_ray_are_scaled_unit_shapes():
     camera = {"pose": _trans(1, 2, 3), "fov_deg": (90.0, 60.0), "range": 2.0}
     m = sf.frustum_matrix(camera)
-    np.testing.assert_allclose(m @ [1, 1, 1, 1], [1 + 2.0, 2 + 2 * math.tan(math.radians(30)), 5, 1])
+    np.testing.assert_allclose(
+        m @ [1, 1, 1, 1], [1 + 2.0, 2 + 2 * math.tan(math.radians(30)), 5, 1]
+    )
     ray = sf.gaze_matrix(np.array([0.0, 0.0, 1.0]), np.array([0.0, 3.0, 1.0]))
     np.testing.assert_allclose(ray @ [1, 0, 0, 1], [0, 3, 1, 1], atol=1e-12)
     rigid, scale = sf.split_scale(ray)
