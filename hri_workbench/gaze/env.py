@@ -139,7 +139,6 @@ class SimulatedGazeEnv(VectorEnv):
         )
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
-        self._seed = seed
         self._rng = np.random.default_rng(seed)
         self._allocate()
         self._reset_envs(np.ones(self.num_envs, dtype=bool))

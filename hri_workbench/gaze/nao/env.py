@@ -118,7 +118,6 @@ class NaoGazeEnv(gym.Env):
         self.t = 0
         self._detected = np.zeros((0, geo.J), dtype=bool)
         self._pixels = np.zeros((0, geo.J, 2))
-        self._sources = np.zeros((0, 2))
         self._closed = False
 
     # ----------------------------------------------------------------------------------------
@@ -181,10 +180,10 @@ class NaoGazeEnv(gym.Env):
         return det, visual
 
     def _speech(self, n: int):
-        """The speech observation: heard speakers, sources, W_t, Σ.
+        """The audio grid W_t, and whether a heard speech source is in the image (Σ, eq. 3.1).
 
-        The heard speakers (n,), the sources' azimuths, the audio grid W_t, and whether a heard
-        source is in the image (Σ of eq. 3.1).
+        The speaking people's azimuths relative to the body, with noise and misses, and now and
+        then a false source (see the module docstring).
         """
         rng, sense = self.np_random, self.perception
         # the speaking people's azimuths relative to the body, and a false source
@@ -203,15 +202,15 @@ class NaoGazeEnv(gym.Env):
         col, inside = geo.audio_columns(-sources / (np.pi / 2), sense.audio_grid[0])
         audio[col[inside], :] = 1
         speaker_in_view = bool((heard & heads_in_view).any() or (false_on and false_in_view))
-        return sources, audio, speaker_in_view
+        return audio, speaker_in_view
 
     def _observe(self):
         seen, px = self._landmark_visibility()
         det, visual = self._visual(seen, px)
-        sources, audio, speaker_in_view = self._speech(len(seen))
+        audio, speaker_in_view = self._speech(len(seen))
         faces = int((det & self._face).any(axis=1).sum())
         persons = int(det.any(axis=1).sum())
-        self._detected, self._pixels, self._sources = det, px, sources
+        self._detected, self._pixels = det, px  # for render()'s marks
         obs = {"motor": self.theta.astype(np.float32), "visual": visual, "audio": audio}
         info = {"faces": faces, "persons": persons, "speaker_in_view": speaker_in_view}
         return obs, info
