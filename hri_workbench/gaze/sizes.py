@@ -34,6 +34,8 @@ class Chapter3Sizes:
         Length of an episode.
     nao_episodes, nao_episode_steps : int
         Part 2: the seeded episodes every policy meets in the NAO scene, and their length.
+    figure_steps : int
+        Steps of the episode drawn in Fig. 3.3 (random actions).
     """
 
     train_steps: int
@@ -49,6 +51,7 @@ class Chapter3Sizes:
     episode_steps: int
     nao_episodes: int
     nao_episode_steps: int
+    figure_steps: int = 30
 
     def __post_init__(self) -> None:
         if self.eval_steps % self.episode_steps:
