@@ -1,4 +1,4 @@
-"""Handcrafted gaze policies of Table 3.5 (§3.6.5) and their evaluation loop.
+"""Handcrafted gaze policies of Table 3.5 (§3.6.5).
 
 §3.6.5 compares the learned policy (*LFNet*) with two handcrafted strategies of the state of
 the art, each reported under two head-speed assumptions:
@@ -34,15 +34,17 @@ accepted for interface compatibility and never read. A face is a detection in a
 All policies are vectorised over a leading ``n_envs`` axis and keep per-environment memory,
 cleared with :meth:`HandcraftedPolicy.reset` (all) or :meth:`HandcraftedPolicy.reset_done`
 (the environments whose episode ended). A policy's memory is updated by each call of
-``target``/``act``/``act_target``: call exactly one of them per environment step.
+``target``/``act``/``act_target``: call exactly one of them per environment step. They follow
+the policy protocol of :func:`~.evaluation.evaluate`, which runs them as it runs the agents
+(``evaluate_policy`` and ``EvaluationResult``, its former names, are kept here).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-
 import numpy as np
 
+from .evaluation import Evaluation as EvaluationResult
+from .evaluation import evaluate as evaluate_policy
 from .geometry import (
     ACTIONS,
     FACE,
@@ -88,8 +90,10 @@ def _theta(obs) -> np.ndarray:
 
 
 def face_cells(visual) -> np.ndarray:
-    """Cells of the visual grid holding a face landmark (nose, eyes or ears; §3.3):
-    bool array (n, K, L)."""
+    """Cells of the visual grid holding a face landmark: bool array (n, K, L).
+
+    A face landmark is the nose, an eye or an ear (§3.3).
+    """
     return np.asarray(visual)[..., list(FACE)].astype(bool).any(axis=-1)
 
 
@@ -126,16 +130,20 @@ def lit_columns(audio) -> np.ndarray:
 
 
 def _nearest_column(allowed, u) -> tuple[np.ndarray, np.ndarray]:
-    """Among the ``allowed`` (n, K) audio columns, the one whose centre is nearest to ``u``
-    (n,); and whether there is any."""
+    """Among the ``allowed`` (n, K) audio columns, the one whose centre is nearest to ``u`` (n,).
+
+    And whether there is any.
+    """
     centres = audio_column_centres(allowed.shape[1])
     dist = np.where(allowed, np.abs(centres[None, :] - u[:, None]), np.inf)
     return dist.argmin(axis=1), allowed.any(axis=1)
 
 
 def _reached(theta, target) -> np.ndarray:
-    """Whether ``target`` is within half a step of θ on both axes (where
-    :func:`~.geometry.action_towards` says "stay"). Broadcasts; NaN targets are not reached."""
+    """Whether ``target`` is within half a step of θ on both axes.
+
+    Where :func:`~.geometry.action_towards` says "stay". Broadcasts; NaN targets are not reached.
+    """
     d = np.abs(np.asarray(target) - np.asarray(theta)) / _STEP
     return (d <= 0.5).all(axis=-1)
 
@@ -171,17 +179,21 @@ class HandcraftedPolicy:
 
     # -- memory ------------------------------------------------------------------------------
     def reset(self, obs, seed=None) -> None:
-        """Clear the memory of every environment (call after ``env.reset``); ``seed``, if
-        given, reseeds the policy's generator."""
+        """Clear the memory of every environment (call after ``env.reset``).
+
+        ``seed``, if given, reseeds the policy's generator.
+        """
         if seed is not None:
             self.rng = np.random.default_rng(seed)
         self.n_envs = _theta(obs).shape[0]
         self._init_memory(self.n_envs)
 
     def reset_done(self, mask, obs=None) -> None:
-        """Clear the memory of the environments whose episode ended (bool ``mask`` (n,));
-        ``obs`` is the new episodes' first observation (unused by the memories here, which
-        start empty)."""
+        """Clear the memory of the environments whose episode ended (bool ``mask`` (n,)).
+
+        ``obs`` is the new episodes' first observation (unused by the memories here, which start
+        empty).
+        """
         mask = np.asarray(mask, dtype=bool).reshape(-1)
         if self.n_envs is None or self.n_envs != mask.shape[0]:
             self.n_envs = mask.shape[0]
@@ -212,14 +224,18 @@ class HandcraftedPolicy:
         return np.asarray(self._target(obs, theta), dtype=np.float64)
 
     def act(self, obs, info=None) -> np.ndarray:
-        """*Equal* speed (§3.6.5): the unit action (n,) towards :meth:`target`, one step per
-        time step like the agent (:func:`~.geometry.action_towards`)."""
+        """*Equal* speed (§3.6.5): the unit action (n,) towards :meth:`target`.
+
+        One step per time step like the agent (:func:`~.geometry.action_towards`).
+        """
         theta = _theta(obs)
         return action_towards(theta, self.target(obs, info))
 
     def act_target(self, obs, info=None) -> np.ndarray:
-        """*Infinite* speed (§3.6.5): :meth:`target` clipped to the reachable field [−1, 1]²,
-        where the head jumps with ``env.step_to``."""
+        """*Infinite* speed (§3.6.5): :meth:`target` clipped to the reachable field [−1, 1]².
+
+        The head jumps there with ``env.step_to``.
+        """
         return np.clip(self.target(obs, info), -1.0, 1.0)
 
     def _target(self, obs, theta: np.ndarray) -> np.ndarray:
@@ -227,9 +243,11 @@ class HandcraftedPolicy:
 
     # -- shared pieces -----------------------------------------------------------------------
     def _random_step(self, theta: np.ndarray) -> np.ndarray:
-        """*Rand*: a uniformly random action of 𝒜 (stay included), as a target one
-        displacement away. A random action has no target of its own; at infinite speed the
-        head therefore moves by the same single random step."""
+        """*Rand*: a uniformly random action of 𝒜 (stay included), as a target.
+
+        The target is one displacement away. A random action has no target of its own; at infinite
+        speed the head therefore moves by the same single random step.
+        """
         a = self.rng.integers(0, len(ACTIONS), size=theta.shape[0])
         return theta + _DELTAS[a]
 
@@ -238,8 +256,10 @@ class HandcraftedPolicy:
 
 
 class RandomPolicy(HandcraftedPolicy):
-    """Reference policy: a uniformly random action of 𝒜 = {∅, ←, ↑, →, ↓} at every step (at
-    infinite speed, the same single random step)."""
+    """Reference policy: a uniformly random action of 𝒜 = {∅, ←, ↑, →, ↓} at every step.
+
+    At infinite speed, the same single random step.
+    """
 
     name = "Random"
 
@@ -447,9 +467,11 @@ class BennewitzPolicy(HandcraftedPolicy):
         return np.where(speech[:, None], speech_target, out)
 
     def _vertical_step(self, v, vdir):
-        """One step of the vertical random walk: ``walk_jump`` (at equal speed
-        :func:`~.geometry.action_towards` turns it into one ↑ or ↓), reflected at the field's
-        edge."""
+        """One step of the vertical random walk, reflected at the field's edge.
+
+        ``walk_jump`` long (at equal speed :func:`~.geometry.action_towards` turns it into one ↑ or
+        ↓).
+        """
         leaves = np.abs(v + vdir * _STEP[1]) > 1.0
         return np.where(leaves, -vdir, vdir) * self.walk_jump
 
@@ -462,120 +484,3 @@ HANDCRAFTED = {
     "Bennewitz": BennewitzPolicy,
 }
 """The handcrafted policies of Table 3.5, by row name: ``HANDCRAFTED[name](seed=...)``."""
-
-
-# --------------------------------------------------------------------------------------------
-# Evaluation
-# --------------------------------------------------------------------------------------------
-
-
-@dataclass
-class EvaluationResult:
-    """Means per step (over all environments and steps) of a policy's run (Table 3.5's
-    numbers are mean rewards per step, R_t of eq. 3.1 with the environment's reward)."""
-
-    policy: str
-    speed: str
-    steps: int
-    n_envs: int
-    reward: float
-    faces: float
-    speaker_in_view: float
-    episodes: int  # episodes that ended during the run
-    reward_per_env: np.ndarray = field(repr=False)
-    faces_per_env: np.ndarray = field(repr=False)
-    speaker_per_env: np.ndarray = field(repr=False)
-    rewards: np.ndarray = field(repr=False, default=None)  # (steps, n_envs): R_t per step
-
-    def as_dict(self) -> dict:
-        return {
-            "policy": self.policy,
-            "speed": self.speed,
-            "steps": self.steps,
-            "n_envs": self.n_envs,
-            "reward": self.reward,
-            "faces": self.faces,
-            "speaker_in_view": self.speaker_in_view,
-            "episodes": self.episodes,
-        }
-
-
-def evaluate_policy(
-    policy: HandcraftedPolicy,
-    env,
-    steps: int,
-    seed: int | None = 0,
-    speed: str = "equal",
-    progress: bool = False,
-) -> EvaluationResult:
-    """Run ``policy`` on the vector ``env`` for ``steps`` vector steps (Table 3.5 protocol).
-
-    Parameters
-    ----------
-    policy : HandcraftedPolicy
-        Any object with ``reset(obs)``, ``reset_done(mask, obs)``, ``act`` and ``act_target``.
-    env : SimulatedGazeEnv
-        A vector environment (``reset``, ``step``, ``step_to``) that resets its ended episodes
-        in the same step and marks them in ``info["_final_obs"]`` (the gaze contract).
-    steps : int
-        Vector steps: ``steps * env.num_envs`` transitions in all.
-    seed : int, optional
-        Seed of ``env.reset`` (the policy keeps its own generator).
-    speed : {"equal", "infinite"}
-        *equal*: ``env.step(policy.act(obs))``; *infinite*: ``env.step_to(policy.act_target(obs))``
-        (§3.6.5).
-    progress : bool
-        Show a ``tqdm.auto`` progress bar.
-
-    Returns
-    -------
-    EvaluationResult
-        Mean reward, faces and speaker-in-view per step; ``rewards`` keeps every R_t,
-        shape (steps, n_envs), as :func:`~.dqn.evaluate` does.
-    """
-    if speed not in ("equal", "infinite"):
-        raise ValueError(f"speed must be 'equal' or 'infinite', got {speed!r}")
-    obs, info = env.reset(seed=seed)
-    policy.reset(obs)
-    n = _theta(obs).shape[0]
-    reward = np.zeros(n)
-    rewards = np.zeros((steps, n))
-    faces = np.zeros(n)
-    speaker = np.zeros(n)
-    episodes = 0
-    iterator = range(steps)
-    if progress:
-        from tqdm.auto import tqdm
-
-        iterator = tqdm(iterator, desc=f"{getattr(policy, 'name', 'policy')} ({speed})")
-    for i in iterator:
-        if speed == "equal":
-            obs, r, terminated, truncated, info = env.step(policy.act(obs))
-        else:
-            obs, r, terminated, truncated, info = env.step_to(policy.act_target(obs))
-        rewards[i] = r
-        reward += np.asarray(r, dtype=np.float64)
-        faces += np.asarray(info["faces"], dtype=np.float64)
-        speaker += np.asarray(info["speaker_in_view"], dtype=np.float64)
-        done = info.get("_final_obs")
-        if done is None:
-            done = np.logical_or(terminated, truncated)
-        done = np.asarray(done, dtype=bool)
-        if done.any():
-            episodes += int(done.sum())
-            policy.reset_done(done, obs)
-    denom = max(steps, 1)
-    return EvaluationResult(
-        policy=getattr(policy, "name", type(policy).__name__),
-        speed=speed,
-        steps=steps,
-        n_envs=n,
-        reward=float(reward.sum() / (denom * n)),
-        faces=float(faces.sum() / (denom * n)),
-        speaker_in_view=float(speaker.sum() / (denom * n)),
-        episodes=episodes,
-        reward_per_env=reward / denom,
-        faces_per_env=faces / denom,
-        speaker_per_env=speaker / denom,
-        rewards=rewards,
-    )
