@@ -79,7 +79,7 @@ def main() -> None:
     )
 
     model = GroupActivityModel("full", n_words=30, n_activities=5, ssvm_max_iter=2).fit(train)
-    frames_in = model._frames(train, model._phi1(train), *_pair_rows(model, train))
+    frames_in = model.frame_inputs(train)
     problem = model.ssvm_.problem
     sizes_of = np.array([len(x["phi1"]) for x in frames_in])
     exact = [x for x, n in zip(frames_in, sizes_of, strict=True) if 5.0**n <= MAX_ENUMERATION]
@@ -94,14 +94,6 @@ def main() -> None:
         rate = len(group) / (time.perf_counter() - start)
         persons = np.mean([len(x["phi1"]) for x in group])
         print(f"loss-augmented inference, {name}: {rate:.0f} frames/s ({persons:.1f} persons)")
-
-
-def _pair_rows(model, scenes):
-    from hri_workbench.activity.model import _posteriors
-
-    pairs, offsets, positions = model._pairs(scenes)
-    feats = model._pair_features(scenes, pairs, offsets, positions, None)
-    return _posteriors(model.pair_svm_, feats, model.n_words), pairs, offsets, positions
 
 
 if __name__ == "__main__":

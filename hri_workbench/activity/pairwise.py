@@ -42,6 +42,7 @@ from __future__ import annotations
 import numpy as np
 from sklearn.base import BaseEstimator
 from sklearn.cluster import SpectralClustering
+from sklearn.utils.validation import validate_data
 
 __all__ = [
     "PoseActivityWords",
@@ -289,8 +290,8 @@ class PoseActivityWords(BaseEstimator):
 
     def fit(self, descriptors, y=None):
         """Cluster training descriptors (N, 5) into ``n_words`` words."""
-        P = np.asarray(descriptors, dtype=float)
-        if P.ndim != 2 or P.shape[1] != 5:
+        P = validate_data(self, descriptors, dtype=np.float64, ensure_all_finite=False)
+        if P.shape[1] != 5:
             raise ValueError(f"descriptors must have shape (N, 5); got {P.shape}")
         if not np.all(np.isfinite(P)):
             raise ValueError("descriptors contain NaN or inf (absent persons?)")
@@ -301,5 +302,4 @@ class PoseActivityWords(BaseEstimator):
             n_clusters=self.n_words, affinity="precomputed", random_state=self.random_state
         )
         self.labels_ = clustering.fit_predict(self.affinity_)
-        self.n_features_in_ = 5
         return self

@@ -39,6 +39,8 @@ import numpy as np
 from sklearn.base import BaseEstimator
 from sklearn.utils import check_random_state
 
+from ..validation import check_real
+
 __all__ = ["CallableProblem", "StructuredSVM", "hamming"]
 
 
@@ -140,8 +142,7 @@ class StructuredSVM(BaseEstimator):
             raise ValueError(f"X has {len(X)} examples but Y has {len(Y)} labels")
         if not X:
             raise ValueError("fit needs at least one example")
-        if self.C <= 0:
-            raise ValueError(f"C must be positive; got {self.C}")
+        check_real(self.C, "C", low=0.0, low_open=True)
         problem = self._problem()
         rng = check_random_state(self.random_state)
         n = len(X)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from sklearn.utils import estimator_checks
 
 
 def _look_at_camera(centre, target, focal=800.0, size=(640, 480)):
@@ -42,3 +43,32 @@ def boxes_of():
     """``boxes_of(camera, ground (N, 2), height=1.7, half_width=0.25)``: boxes (N, 4) whose bottom
     centre is the image of the feet at ``ground``."""
     return _boxes_of
+
+
+# scikit-learn's checks that need no data: what an estimator that takes scenes, sets of
+# descriptors or structured examples (not one array X) can still be held to
+_API_CHECKS = (
+    estimator_checks.check_estimator_cloneable,
+    estimator_checks.check_estimator_repr,
+    estimator_checks.check_no_attributes_set_in_init,
+    estimator_checks.check_parameters_default_constructible,
+    estimator_checks.check_get_params_invariance,
+    estimator_checks.check_set_params,
+    estimator_checks.check_do_not_raise_errors_in_init_or_set_params,
+    estimator_checks.check_estimator_tags_renamed,
+    estimator_checks.check_valid_tag_types,
+    estimator_checks.check_mixin_order,
+)
+
+
+@pytest.fixture(scope="session")
+def check_estimator_api():
+    """``check_estimator_api(estimator)``: scikit-learn's data-free checks of the estimator API
+    (the constructor stores its parameters and nothing else, get/set_params, clone, repr)."""
+
+    def check(estimator):
+        name = type(estimator).__name__
+        for check_fn in _API_CHECKS:
+            check_fn(name, estimator)
+
+    return check

@@ -7,6 +7,7 @@ import pytest
 from sklearn.exceptions import NotFittedError
 
 from hri_workbench.activity.features import scenes as F
+from hri_workbench.activity.features.fisher import FisherVectorEncoder
 from hri_workbench.activity.features.trajectories import descriptor_dim
 
 D = descriptor_dim(7)
@@ -81,3 +82,10 @@ def test_extract_frame_selection_and_missing_frames(make_sequence):
         F.extract(seq)
     with pytest.raises(ValueError, match="frames_mask"):
         F.extract([seq], "odd", hog=False)
+
+
+def test_the_encoders_follow_the_estimator_api(check_estimator_api):
+    # they fit on sets of descriptors (lists of arrays) and scenes, not one array X: the
+    # data-free checks of scikit-learn apply
+    check_estimator_api(F.SceneEncoder(n_components=3, random_state=0))
+    check_estimator_api(FisherVectorEncoder(n_components=3))
