@@ -16,7 +16,8 @@ videos, every person labelled with the dominant activity, annotated every third 
 (:func:`~.model.causal_mode_filter`), as §2.7.1 defines it, so it reuses the full model's fit.
 On A′ and B the inference uses the prior that everyone in a frame does the same activity
 (§2.7.1 says so for B; A′ has one activity per frame by construction). Sizes are
-``hw.profile().activity`` (:class:`Chapter2Sizes`).
+``hw.profile().activity`` (:class:`Chapter2Sizes`); the thesis's numbers and the claims checked
+against a run are in :mod:`.thesis`, the figures in :mod:`.plots`.
 """
 
 from __future__ import annotations
@@ -28,41 +29,33 @@ from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
+from sklearn.metrics import balanced_accuracy_score
+from tqdm.auto import tqdm
 
+from ..validation import check_int
+from .features import SceneEncoder, extract, hog_features
+from .model import GroupActivityModel, causal_mode_filter
 from .sizes import Chapter2Sizes
+from .thesis import THESIS_TABLE_2_1
+from .video import dominant_sequence, make_dataset, render
 
 __all__ = [
     "THESIS_TABLE_2_1",
     "VARIANTS_BY_DATASET",
     "Chapter2Run",
     "Chapter2Sizes",
+    "busiest_test_frames",
+    "hog_pose_accuracy",
     "load_dataset",
     "per_class_accuracy",
     "prepare",
     "run_dataset",
     "run_table_2_1",
     "split_videos",
+    "summary",
     "table_2_1",
 ]
 
-THESIS_TABLE_2_1 = pd.DataFrame(
-    {
-        "A": [56.3, 66.6, 73.3, 74.5, 74.8, np.nan],
-        "A'": [59.6, 73.8, np.nan, 79.8, 78.9, 81.5],
-        "B": [74.6, 75.4, np.nan, 78.8, 78.4, 80.2],
-    },
-    index=pd.Index(
-        [
-            "single",
-            "static_pairwise",
-            "no_regularisation",
-            "full",
-            "threshold_4m",
-            "temporal_smoothing",
-        ],
-        name="variant",
-    ),
-)
 # Table 2.1's cells: no regularisation only matters with several activities per frame (A);
 # smoothing needs one label per frame (A', B)
 VARIANTS_BY_DATASET = {
@@ -74,10 +67,11 @@ WORDS = {"A": 30, "A'": 12, "B": 12}  # K of §2.7
 
 
 def load_dataset(dataset: str, sizes: Chapter2Sizes, seed: int = 0, progress: bool = False):
-    """The videos of ``dataset`` ("A", "A'" or "B"): kinematics from the cache (A′ derived from
-    A's videos by :func:`~.video.dominant_sequence`), frames not rendered yet."""
-    from .video import dominant_sequence, make_dataset
+    """The videos of ``dataset`` ("A", "A'" or "B"), frames not rendered yet.
 
+    The kinematics come from the cache; A′ is derived from A's videos by
+    :func:`~.video.dominant_sequence`.
+    """
     base = "B" if dataset == "B" else "A"
     seqs = make_dataset(
         base,
@@ -93,12 +87,11 @@ def load_dataset(dataset: str, sizes: Chapter2Sizes, seed: int = 0, progress: bo
     return seqs
 
 
-def _with_hog(seqs, scenes, progress: bool = False) -> dict:
-    """Render the frames the scenes describe and add each scene's ``x_hog``; returns the
-    rendered images by (sequence, frame) for the notebook's figures."""
-    from .features import hog_features
-    from .video import render
+def _with_hog(seqs, scenes) -> dict:
+    """Render the frames the scenes describe and add each scene's ``x_hog``.
 
+    Returns the rendered images by (sequence, frame), for the notebook's figures.
+    """
     wanted: dict[str, list[int]] = {}
     for s in scenes:
         wanted.setdefault(s["sequence"], []).append(int(s["frame"]))
@@ -127,8 +120,7 @@ def split_videos(seqs, n_test: int, seed: int = 0) -> list[str]:
     """
     rng = np.random.default_rng(seed)
     acts = [set(np.unique(s.activity[s.activity >= 0]).tolist()) for s in seqs]
-    if not 1 <= n_test < len(seqs):
-        raise ValueError(f"n_test must be in 1..{len(seqs) - 1}; got {n_test}")
+    check_int(n_test, "n_test", low=1, high=len(seqs) - 1)
     order = list(rng.permutation(len(seqs)))
     test: list[int] = []
 
@@ -158,8 +150,6 @@ def prepare(dataset: str, sizes: Chapter2Sizes, seed: int = 0, progress: bool = 
         frames by (sequence, frame)), ``seconds`` (``simulate``, ``render+hog``,
         ``trajectories``, ``encode``).
     """
-    from .features import SceneEncoder, extract
-
     t0 = time.perf_counter()
     seqs = load_dataset(dataset, sizes, seed, progress)
     t1 = time.perf_counter()
@@ -167,7 +157,7 @@ def prepare(dataset: str, sizes: Chapter2Sizes, seed: int = 0, progress: bool = 
     test_names = set(split_videos(seqs, n_test, seed))
     scenes = extract(seqs, hog=False)
     t2 = time.perf_counter()
-    images = _with_hog(seqs, scenes, progress)
+    images = _with_hog(seqs, scenes)
     t3 = time.perf_counter()
     train = [s for s in scenes if s["sequence"] not in test_names]
     test = [s for s in scenes if s["sequence"] in test_names]
@@ -203,29 +193,18 @@ def run_dataset(
         cache), ``ssvm_seconds`` (eq. 2.8's training); the test predictions by variant (lists of
         label arrays, aligned with ``data["test"]``); the fitted models by variant.
     """
-    from tqdm.auto import tqdm
-
-    from .model import GroupActivityModel, causal_mode_filter
-
     dataset = data["dataset"]
     variants = tuple(variants or VARIANTS_BY_DATASET[dataset])
     truth = np.concatenate([s["activity"] for s in data["test"]])
     n_act = 1 + max(int(np.max(s["activity"])) for s in data["train"] + data["test"])
     rows, predictions, models = [], {}, {}
     # the variants share their first- and second-stage fits (GroupActivityModel's memory)
-    cache = tempfile.TemporaryDirectory(prefix="hri-activity-")
-    try:
+    with tempfile.TemporaryDirectory(prefix="hri-activity-") as cache:
         for variant in tqdm(variants, desc=f"Table 2.1, {dataset}", disable=not progress):
             start = time.perf_counter()
             ssvm_seconds = 0.0
             if variant == "temporal_smoothing":
-                base = predictions.get("full")
-                if base is None:
-                    raise ValueError("temporal_smoothing needs the full model first")
-                test = data["test"]
-                pred = causal_mode_filter(
-                    [s["sequence"] for s in test], [s["frame"] for s in test], base
-                )
+                predictions[variant] = _smoothed(data["test"], predictions.get("full"))
             else:
                 model = GroupActivityModel(
                     variant=variant,
@@ -233,34 +212,38 @@ def run_dataset(
                     n_activities=n_act,
                     single_activity=dataset != "A",
                     ssvm_max_iter=sizes.ssvm_max_iter,
-                    memory=cache.name,
+                    memory=cache,
                     random_state=seed,
                 ).fit(data["train"])
-                pred = model.predict(data["test"])
+                predictions[variant] = model.predict(data["test"])
                 models[variant] = model
                 ssvm_seconds = model.seconds_["ssvm"]
-            predictions[variant] = pred
             rows.append(
                 {
                     "dataset": dataset,
                     "variant": variant,
                     "run": seed,
-                    "accuracy": per_class_accuracy(truth, np.concatenate(pred)),
+                    "accuracy": per_class_accuracy(truth, np.concatenate(predictions[variant])),
                     "seconds": time.perf_counter() - start,
                     "ssvm_seconds": ssvm_seconds,
                 }
             )
-    finally:
-        cache.cleanup()
     return pd.DataFrame(rows), predictions, models
 
 
-def per_class_accuracy(truth, predicted) -> float:
-    """Average per-class accuracy (§2.7.2), in %: the recall of each activity of ``truth``,
-    averaged (scikit-learn's balanced accuracy; predicted labels absent from ``truth`` count
-    as errors only)."""
-    from sklearn.metrics import balanced_accuracy_score
+def _smoothed(test, full):
+    """*Temporal smoothing*: the full model's test predictions through the causal filter."""
+    if full is None:
+        raise ValueError("temporal_smoothing needs the full model first")
+    return causal_mode_filter([s["sequence"] for s in test], [s["frame"] for s in test], full)
 
+
+def per_class_accuracy(truth, predicted) -> float:
+    """Average per-class accuracy (§2.7.2), in %.
+
+    The recall of each activity of ``truth``, averaged (scikit-learn's balanced accuracy;
+    predicted labels absent from ``truth`` count as errors only).
+    """
     with warnings.catch_warnings():
         warnings.filterwarnings("ignore", message="y_pred contains classes not in y_true")
         warnings.filterwarnings("ignore", message="A single label was found")
@@ -327,8 +310,11 @@ def run_table_2_1(
 
 
 def table_2_1(rows: pd.DataFrame) -> pd.DataFrame:
-    """Table 2.1 laid out as the thesis's, ours beside it: one row per variant, per data set
-    the mean and std over runs of the per-class accuracy (%) and the thesis's number."""
+    """Table 2.1 laid out as the thesis's, ours beside it.
+
+    One row per variant; per data set the mean and std over runs of the per-class accuracy (%)
+    and the thesis's number.
+    """
     stats = rows.groupby(["variant", "dataset"])["accuracy"].agg(["mean", "std", "count"])
     out = pd.DataFrame(index=THESIS_TABLE_2_1.index)
     for dataset in THESIS_TABLE_2_1.columns:
@@ -340,3 +326,44 @@ def table_2_1(rows: pd.DataFrame) -> pd.DataFrame:
         out[f"{dataset} runs"] = part["count"].reindex(out.index)
         out[f"{dataset} thesis"] = THESIS_TABLE_2_1[dataset]
     return out
+
+
+def hog_pose_accuracy(run: Chapter2Run) -> dict[str, float]:
+    """Accuracy (%) of the *static pairwise* variant's HOG pose SVM on the test persons.
+
+    One entry per data set where that variant was trained (the 8 poses of §2.7): what the
+    static pairwise terms rest on.
+    """
+    accuracy = {}
+    for dataset, models in run.models.items():
+        if "static_pairwise" not in models:
+            continue
+        test = run.data[dataset]["test"]
+        pose_svm = models["static_pairwise"].pose_svm_
+        estimated = np.concatenate([pose_svm.predict(s["x_hog"]) for s in test])
+        truth = np.concatenate([s["pose"] for s in test])
+        accuracy[dataset] = float(100 * np.mean(estimated == truth))
+    return accuracy
+
+
+def busiest_test_frames(run: Chapter2Run, dataset: str = "A", n: int = 3) -> list[int]:
+    """Indices in ``run.data[dataset]["test"]`` of the ``n`` most crowded test frames.
+
+    At most one per video (its most crowded frame, the latest of a tie), most crowded first.
+    """
+    test = run.data[dataset]["test"]
+    size = {k: len(scene["boxes"]) for k, scene in enumerate(test)}
+    busiest = {}
+    for k in sorted(size, key=size.get):  # the largest frame of a video is written last
+        busiest[test[k]["sequence"]] = k
+    return sorted(busiest.values(), key=size.get, reverse=True)[:n]
+
+
+def summary(run: Chapter2Run, profile_name: str) -> dict:
+    """The metrics notebook 02 saves: Table 2.1, the HOG pose accuracy and the time per stage."""
+    return {
+        "profile": profile_name,
+        "table_2_1": table_2_1(run.rows).to_dict(),
+        "pose_accuracy_from_hog": hog_pose_accuracy(run),
+        "seconds": run.seconds.groupby("dataset").sum(numeric_only=True).to_dict(),
+    }

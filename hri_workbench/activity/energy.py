@@ -1,27 +1,27 @@
-"""Energy of a labelling and its maximisation — thesis §2.3 (eq. 2.1-2.3) and eq. 2.7.
+r"""Energy of a labelling and its maximisation — thesis §2.3 (eq. 2.1-2.3) and eq. 2.7.
 
-The energy of activity labels :math:`\\mathbf A = (a_1, \\dots, a_I)` of the persons of a frame is
+The energy of activity labels :math:`\mathbf A = (a_1, \dots, a_I)` of the persons of a frame is
 (eq. 2.3)
 
 .. math::
-    E(\\mathbf X, \\mathbf Y, \\mathbf A) = \\sum_i \\mathbf w^{1\\top}_{a_i} \\phi_1(\\mathbf x_i)
-      + \\sum_{i \\neq j} \\mathbf w^{2\\top}_{a_i, a_j} \\phi_2(\\mathbf y_{ij})
-        \\mathbb 1(a_i = a_j)
-      + \\mathbf w^{3\\top} \\phi_3(\\mathbf A),
+    E(\mathbf X, \mathbf Y, \mathbf A) = \sum_i \mathbf w^{1\top}_{a_i} \phi_1(\mathbf x_i)
+      + \sum_{i \neq j} \mathbf w^{2\top}_{a_i, a_j} \phi_2(\mathbf y_{ij})
+        \mathbb 1(a_i = a_j)
+      + \mathbf w^{3\top} \phi_3(\mathbf A),
 
-linear in :math:`\\mathbf w = (\\mathbf w^1_{l_1}, \\dots, \\mathbf w^1_{l_M},
-\\mathbf w^2_{l_1}, \\dots, \\mathbf w^2_{l_M}, \\mathbf w^3)`:
-:math:`E = \\mathbf w^\\top \\phi(\\mathbf X, \\mathbf Y, \\mathbf A)` with the joint feature
+linear in :math:`\mathbf w = (\mathbf w^1_{l_1}, \dots, \mathbf w^1_{l_M},
+\mathbf w^2_{l_1}, \dots, \mathbf w^2_{l_M}, \mathbf w^3)`:
+:math:`E = \mathbf w^\top \phi(\mathbf X, \mathbf Y, \mathbf A)` with the joint feature
 of eq. 2.7 (:func:`joint_feature`). Because of the indicator the pairwise weights only depend on
-the common label, :math:`\\mathbf w^2_{a_i, a_i} = \\mathbf w^2_{a_i}` (eq. 2.7). :math:`\\phi_3`
+the common label, :math:`\mathbf w^2_{a_i, a_i} = \mathbf w^2_{a_i}` (eq. 2.7). :math:`\phi_3`
 is the one-hot of the number of distinct activities.
 
-Inference (eq. 2.1, :math:`\\mathbf A^* = \\arg\\max E`) works on the *potentials* of a frame
+Inference (eq. 2.1, :math:`\mathbf A^* = \arg\max E`) works on the *potentials* of a frame
 (:func:`potentials`): unary scores (I, M), pairwise scores (I, I, M) of pairs sharing a label and
 the regulariser's scores (I_max,). :func:`infer_exact` enumerates the :math:`M^I` labellings
 (vectorised), :func:`infer_icm` runs iterated conditional modes from several starts, and
 :func:`infer` picks one. All three accept ``truth`` for *loss-augmented* inference, the maximum of
-:math:`E(\\mathbf A) + \\Delta(\\tilde{\\mathbf A}, \\mathbf A)` with the unnormalised Hamming loss
+:math:`E(\mathbf A) + \Delta(\tilde{\mathbf A}, \mathbf A)` with the unnormalised Hamming loss
 of §2.5 that structured-SVM training needs (eq. 2.8). Written by hand: no library does this
 energy's inference.
 """
@@ -51,16 +51,16 @@ MAX_ENUMERATION = 50_000  # largest M^I that infer() enumerates
 
 
 def n_distinct(A) -> int:
-    """:math:`\\nu(\\mathbf A)`, the number of different activities in a labelling."""
+    r""":math:`\nu(\mathbf A)`, the number of different activities in a labelling."""
     return int(np.unique(np.asarray(A)).size)
 
 
 def phi3(A, i_max: int) -> np.ndarray:
-    """Regulariser feature :math:`\\phi_3(\\mathbf A) = (\\mathbb 1(\\nu(\\mathbf A) = i))_{1 \\le i
-    \\le I_{max}}` (thesis §2.3).
+    r"""Regulariser feature of thesis §2.3, the one-hot number of distinct activities.
 
-    For :math:`\\mathbf A = \\{l_1, l_3, l_3, l_5\\}`, :math:`\\nu = 3` and :math:`\\phi_3 =
-    (0, 0, 1, 0, \\dots, 0)`.
+    :math:`\phi_3(\mathbf A) = (\mathbb 1(\nu(\mathbf A) = i))_{1 \le i \le I_{max}}`. For
+    :math:`\mathbf A = \{l_1, l_3, l_3, l_5\}`, :math:`\nu = 3` and
+    :math:`\phi_3 = (0, 0, 1, 0, \dots, 0)`.
     """
     nu = n_distinct(A)
     if not 1 <= nu <= i_max:
@@ -71,8 +71,10 @@ def phi3(A, i_max: int) -> np.ndarray:
 
 
 def hamming_loss(truth, A) -> int:
-    """:math:`\\Delta(\\tilde{\\mathbf A}, \\mathbf A) = \\sum_i \\mathbb 1(\\tilde a_i \\neq a_i)`,
-    deliberately not normalised (thesis §2.5)."""
+    r"""The Hamming loss of thesis §2.5, deliberately not normalised.
+
+    :math:`\Delta(\tilde{\mathbf A}, \mathbf A) = \sum_i \mathbb 1(\tilde a_i \neq a_i)`.
+    """
     return int(np.sum(np.asarray(truth) != np.asarray(A)))
 
 
@@ -98,32 +100,32 @@ def joint_feature_size(d1: int, d2: int | None, n_labels: int, i_max: int, regul
 
 
 def joint_feature(phi1, phi2, A, n_labels, i_max, mask=None, regulariser=True) -> np.ndarray:
-    """Joint feature :math:`\\phi(\\mathbf X, \\mathbf Y, \\mathbf A)` of eq. 2.7.
+    r"""Joint feature :math:`\phi(\mathbf X, \mathbf Y, \mathbf A)` of eq. 2.7.
 
     Parameters
     ----------
     phi1 : array_like, shape (I, D1)
-        Single-person mapping :math:`\\phi_1(\\mathbf x_i)`.
+        Single-person mapping :math:`\phi_1(\mathbf x_i)`.
     phi2 : array_like, shape (I, I, D2), or None
-        Two-person mapping :math:`\\phi_2(\\mathbf y_{ij})` (diagonal ignored); None drops the
+        Two-person mapping :math:`\phi_2(\mathbf y_{ij})` (diagonal ignored); None drops the
         pairwise block (the *single person* variant of §2.7.1).
     A : array_like of int, shape (I,)
         Labels in ``0 .. n_labels - 1``.
     n_labels : int
         M.
     i_max : int
-        Length of :math:`\\phi_3`.
+        Length of :math:`\phi_3`.
     mask : array_like of bool, shape (I, I), optional
         Pairs summed in the pairwise term (the *4 meter threshold* variant keeps the pairs closer
         than 4 m, §2.7.1); default all pairs ``i != j``.
     regulariser : bool, default True
-        Whether the :math:`\\phi_3` block is present (False: *without regularization*, §2.7.1).
+        Whether the :math:`\phi_3` block is present (False: *without regularization*, §2.7.1).
 
     Returns
     -------
     ndarray
         ``[sum_i phi1_i 1(a_i = l_m)]_m``, ``[sum_{i != j} phi2_ij 1(a_i = a_j = l_m)]_m``,
-        :math:`\\phi_3(\\mathbf A)`, concatenated.
+        :math:`\phi_3(\mathbf A)`, concatenated.
     """
     phi1, phi2, mask = _check_frame(phi1, phi2, mask)
     A = np.asarray(A)
@@ -147,23 +149,23 @@ def joint_feature(phi1, phi2, A, n_labels, i_max, mask=None, regulariser=True) -
 
 
 def energy(w, phi1, phi2, A, n_labels, i_max, mask=None, regulariser=True) -> float:
-    """:math:`E = \\mathbf w^\\top \\phi(\\mathbf X, \\mathbf Y, \\mathbf A)`, eq. 2.7."""
+    r""":math:`E = \mathbf w^\top \phi(\mathbf X, \mathbf Y, \mathbf A)`, eq. 2.7."""
     return float(np.dot(w, joint_feature(phi1, phi2, A, n_labels, i_max, mask, regulariser)))
 
 
 def potentials(w, phi1, phi2, n_labels, i_max, mask=None, regulariser=True):
-    """Split :math:`\\mathbf w` into the potentials of one frame.
+    r"""Split :math:`\mathbf w` into the potentials of one frame.
 
     Returns
     -------
     unary : ndarray, shape (I, M)
-        :math:`\\mathbf w^{1\\top}_{l_m} \\phi_1(\\mathbf x_i)`.
+        :math:`\mathbf w^{1\top}_{l_m} \phi_1(\mathbf x_i)`.
     pairwise : ndarray, shape (I, I, M), or None
         Symmetrised score of pair ``{i, j}`` when both take ``l_m``:
-        :math:`\\mathbf w^{2\\top}_{l_m} (\\phi_2(\\mathbf y_{ij}) + \\phi_2(\\mathbf y_{ji}))`
+        :math:`\mathbf w^{2\top}_{l_m} (\phi_2(\mathbf y_{ij}) + \phi_2(\mathbf y_{ji}))`
         for the unmasked pairs, zero on the diagonal and for masked pairs.
     reg : ndarray, shape (i_max,), or None
-        :math:`\\mathbf w^3`, the score of each number of distinct activities.
+        :math:`\mathbf w^3`, the score of each number of distinct activities.
     """
     phi1, phi2, mask = _check_frame(phi1, phi2, mask)
     n, d1 = phi1.shape
@@ -228,14 +230,14 @@ def _all_labellings(n_labels: int, n_persons: int):
 
 
 def infer_exact(unary, pairwise=None, reg=None, truth=None, candidates=None):
-    """Exact :math:`\\arg\\max_{\\mathbf A}` (eq. 2.1) by enumerating all :math:`M^I` labellings.
+    r"""Exact :math:`\arg\max_{\mathbf A}` (eq. 2.1) by enumerating all :math:`M^I` labellings.
 
     Parameters
     ----------
     unary, pairwise, reg
         Potentials from :func:`potentials`.
     truth : array_like of int, shape (I,), optional
-        For loss-augmented inference: maximise :math:`E + \\Delta(\\text{truth}, \\mathbf A)`.
+        For loss-augmented inference: maximise :math:`E + \Delta(\text{truth}, \mathbf A)`.
     candidates : array_like of int, shape (N, I), optional
         Restrict the maximisation to these labellings (e.g. the M uniform labellings for the
         prior "everyone performs the same activity" of §2.7.1).
@@ -323,7 +325,7 @@ def _block_moves(L, unary, pairwise, reg, pairs=True):
 def infer_icm(
     unary, pairwise=None, reg=None, truth=None, restarts=8, seed=0, max_sweeps=100, refine=3
 ):
-    """Approximate :math:`\\arg\\max_{\\mathbf A}` by iterated conditional modes (ICM).
+    r"""Approximate :math:`\arg\max_{\mathbf A}` by iterated conditional modes (ICM).
 
     Each person in turn takes the label that maximises the energy given the others' labels,
     until a whole sweep changes nothing; then the best *block move* is tried — give all the
@@ -386,7 +388,7 @@ def infer(
     seed=0,
     single_activity=False,
 ):
-    """:math:`\\mathbf A^*` of eq. 2.1: exact when :math:`M^I` <= ``max_enumeration``, else ICM.
+    r""":math:`\mathbf A^*` of eq. 2.1: exact when :math:`M^I` <= ``max_enumeration``, else ICM.
 
     ``single_activity=True`` restricts the labellings to the M uniform ones, the prior "all the
     persons perform the same activity" that §2.7.1 uses for dataset B. Returns ``(A, score)``.

@@ -1,4 +1,4 @@
-"""Activity and pose labels of the collective-activity data sets — thesis §2.7.
+r"""Activity and pose labels of the collective-activity data sets — thesis §2.7.
 
 Dataset *A* (Choi et al. [25]) has five activities and eight body poses; dataset *B* (Choi and
 Savarese [22]) six activities; dataset *A'* relabels *A* with one dominant activity per frame,
@@ -11,16 +11,16 @@ Headings are world yaws on the ground plane: counter-clockwise seen from above (
 the world's +x. Let ``camera_yaw`` be the yaw of the viewing ray from the camera centre to the
 person (for a person on the optical axis, the camera's own yaw) and
 
-.. math:: \\rho = \\operatorname{wrap}(\\text{heading} - \\text{camera\\_yaw}) \\in [-\\pi, \\pi)
+.. math:: \rho = \operatorname{wrap}(\text{heading} - \text{camera\_yaw}) \in [-\pi, \pi)
 
-the heading relative to it: :math:`\\rho = 0` walks away from the camera (``back``),
-:math:`\\rho = \\pm\\pi` faces it (``front``). For an upright camera (image x to the right of the
-viewing direction, seen from above: a clockwise quarter turn), :math:`\\rho = -\\pi/2` faces the
+the heading relative to it: :math:`\rho = 0` walks away from the camera (``back``),
+:math:`\rho = \pm\pi` faces it (``front``). For an upright camera (image x to the right of the
+viewing direction, seen from above: a clockwise quarter turn), :math:`\rho = -\pi/2` faces the
 image's right (``right``: the person would walk rightwards across the image, seen from their
-left side) and :math:`\\rho = +\\pi/2` the image's left. Pose :math:`q` of :data:`POSES` is the
+left side) and :math:`\rho = +\pi/2` the image's left. Pose :math:`q` of :data:`POSES` is the
 sector centred on
 
-.. math:: \\rho_q = -\\frac{\\pi}{2} - q\\,\\frac{\\pi}{4}\\qquad(q = 0, \\dots, 7),
+.. math:: \rho_q = -\frac{\pi}{2} - q\,\frac{\pi}{4}\qquad(q = 0, \dots, 7),
 
 that is right (−90°), front-right (−135°), front (±180°), front-left (135°), left (90°),
 back-left (45°), back (0°), back-right (−45°): "front-right" faces the camera and the image's
@@ -29,8 +29,8 @@ on a boundary goes to the sector with the larger ``q`` (the centre angle decreas
 boundaries are rare in floating point and the choice is only for determinism).
 
 This is the convention of :func:`hri_workbench.activity.pairwise.pose_heading` (sector centre
-:math:`\\beta_q = (2 - q)\\,\\pi/4` counter-clockwise from the direction *towards* the camera,
-i.e. :math:`\\rho_q = \\beta_q + \\pi`); :func:`pose_heading` here is the inverse of
+:math:`\beta_q = (2 - q)\,\pi/4` counter-clockwise from the direction *towards* the camera,
+i.e. :math:`\rho_q = \beta_q + \pi`); :func:`pose_heading` here is the inverse of
 :func:`pose_bin` in terms of ``camera_yaw``.
 
 Written by hand (two lines of modular arithmetic; no library defines these data sets' labels).

@@ -1,15 +1,15 @@
-"""Two-person mapping: interaction descriptors and pose-activity words — thesis §2.4.
+r"""Two-person mapping: interaction descriptors and pose-activity words — thesis §2.4.
 
 Two persons standing on the ground at the "projection-free 3D positions" :math:`P_i, P_j`
 (Fig. 2.2) are described by the interaction descriptor
 
-.. math:: \\mathbf p_{ij} = (d_{ij}, \\theta_i, \\theta_j, a_i, a_j),
+.. math:: \mathbf p_{ij} = (d_{ij}, \theta_i, \theta_j, a_i, a_j),
 
-with :math:`d_{ij} = \\|P_i - P_j\\|_2` and :math:`\\theta_i, \\theta_j` the angles between the
+with :math:`d_{ij} = \|P_i - P_j\|_2` and :math:`\theta_i, \theta_j` the angles between the
 line :math:`P_i P_j` and the two persons' pose vectors. A dictionary of *pose-activity words* is
 learned from the training descriptors by spectral clustering with the similarity
-:math:`\\delta = e^{-f^2}` of eq. 2.5-2.6 (:class:`PoseActivityWords`). The words are only
-computed on the training pairs: at test time the two-person mapping :math:`\\phi_2` of eq. 2.4 is a
+:math:`\delta = e^{-f^2}` of eq. 2.5-2.6 (:class:`PoseActivityWords`). The words are only
+computed on the training pairs: at test time the two-person mapping :math:`\phi_2` of eq. 2.4 is a
 classifier of the pairwise features that outputs word posteriors (see
 :mod:`hri_workbench.activity.model`).
 
@@ -22,18 +22,18 @@ Conventions
 *Ground positions* are world :math:`(x, y)` in metres on the plane :math:`z = 0`; the camera dict
 holds ``K`` (3, 3), ``R`` (3, 3) world -> camera (OpenCV axes: x right, y down, z forward) and
 ``t`` (3,), so a world point :math:`X` has camera coordinates :math:`R X + t` and the camera
-centre is :math:`C = -R^\\top t`.
+centre is :math:`C = -R^\top t`.
 
-*Angles* :math:`\\theta_i` are measured from the direction :math:`P_j - P_i` (person *i* looking
-at person *j*) to person *i*'s heading, and :math:`\\theta_j` from :math:`P_i - P_j` to person
-*j*'s heading, both signed, counter-clockwise seen from above, in :math:`(-\\pi, \\pi]`: two
-persons facing each other have :math:`(\\theta_i, \\theta_j) = (0, 0)` (the *talking* cluster of
+*Angles* :math:`\theta_i` are measured from the direction :math:`P_j - P_i` (person *i* looking
+at person *j*) to person *i*'s heading, and :math:`\theta_j` from :math:`P_i - P_j` to person
+*j*'s heading, both signed, counter-clockwise seen from above, in :math:`(-\pi, \pi]`: two
+persons facing each other have :math:`(\theta_i, \theta_j) = (0, 0)` (the *talking* cluster of
 Fig. 2.3), and swapping the persons gives
-:math:`\\mathbf p_{ji} = (d_{ij}, \\theta_j, \\theta_i, a_j, a_i)`.
+:math:`\mathbf p_{ji} = (d_{ij}, \theta_j, \theta_i, a_j, a_i)`.
 
 *Pose labels* (thesis §2.7: right, front-right, front, front-left, left, back-left, back,
 back-right) are turned into headings by :func:`pose_heading`: pose ``q`` of ``Q`` is the centre of
-its sector, :math:`\\beta_q = (Q/4 - q)\\,2\\pi/Q` counter-clockwise from the direction of the
+its sector, :math:`\beta_q = (Q/4 - q)\,2\pi/Q` counter-clockwise from the direction of the
 camera (``front`` = facing the camera, ``right`` = facing the image's right).
 """
 
@@ -62,7 +62,7 @@ LAMBDA2 = 0.25  # thesis §2.7: weight of the distance term of eq. 2.5
 
 
 def wrap_angle(angle):
-    """Wrap angles to :math:`(-\\pi, \\pi]`."""
+    r"""Wrap angles to :math:`(-\pi, \pi]`."""
     angle = np.asarray(angle, dtype=float)
     wrapped = np.mod(angle + np.pi, 2.0 * np.pi) - np.pi
     return np.where(wrapped == -np.pi, np.pi, wrapped)
@@ -83,16 +83,16 @@ def _camera_arrays(camera):
 
 
 def camera_centre(camera) -> np.ndarray:
-    """Camera centre :math:`C = -R^\\top t` in world coordinates, shape (3,)."""
+    r"""Camera centre :math:`C = -R^\top t` in world coordinates, shape (3,)."""
     _, R, t = _camera_arrays(camera)
     return -R.T @ t
 
 
 def ground_positions(boxes, camera) -> np.ndarray:
-    """Projection-free 3D positions of Fig. 2.2: box bottoms back-projected onto the ground.
+    r"""Projection-free 3D positions of Fig. 2.2: box bottoms back-projected onto the ground.
 
     The bottom centre :math:`((x_0 + x_1)/2, y_1)` of each box is taken as the image of the
-    person's feet; its viewing ray :math:`C + s R^\\top K^{-1} (u, v, 1)^\\top` is cut with the
+    person's feet; its viewing ray :math:`C + s R^\top K^{-1} (u, v, 1)^\top` is cut with the
     ground plane :math:`z = 0` (thesis §2.4, after ref. [70]).
 
     Parameters
@@ -125,9 +125,9 @@ def ground_positions(boxes, camera) -> np.ndarray:
 
 
 def pose_heading(pose, camera, positions, n_poses: int = 8) -> np.ndarray:
-    """World headings (radians) of discrete pose labels (module docstring, *Pose labels*).
+    r"""World headings (radians) of discrete pose labels (module docstring, *Pose labels*).
 
-    The pose is relative to the camera: sector centre :math:`\\beta_q` is measured from the
+    The pose is relative to the camera: sector centre :math:`\beta_q` is measured from the
     direction from the person to the camera centre, counter-clockwise seen from above, with the
     handedness of the image (``right`` = facing the image's right).
 
@@ -159,7 +159,7 @@ def pose_heading(pose, camera, positions, n_poses: int = 8) -> np.ndarray:
 
 
 def interaction_descriptor(P_i, P_j, pose_angle_i, pose_angle_j, a_i, a_j) -> np.ndarray:
-    """Interaction descriptor :math:`\\mathbf p_{ij} = (d_{ij}, \\theta_i, \\theta_j, a_i, a_j)`.
+    r"""Interaction descriptor :math:`\mathbf p_{ij} = (d_{ij}, \theta_i, \theta_j, a_i, a_j)`.
 
     Thesis §2.4, Fig. 2.2 (right). Vectorised: all arguments broadcast together.
 
@@ -209,30 +209,30 @@ def pair_descriptors(positions, headings, activities) -> tuple[np.ndarray, np.nd
 
 
 def mu(theta, theta_prime) -> np.ndarray:
-    """Angle difference invariant to :math:`2\\pi` shifts, eq. 2.6.
+    r"""Angle difference invariant to :math:`2\pi` shifts, eq. 2.6.
 
-    :math:`\\mu(\\theta, \\theta') = \\min_{k \\in \\{1, 0, -1\\}} |\\theta - (\\theta' + 2k\\pi)|`
-    for angles in :math:`(-\\pi, \\pi]` (whose difference is within :math:`2\\pi`); computed as
-    the circular distance :math:`|\\mathrm{wrap}(\\theta - \\theta')| \\in [0, \\pi]`, which equals
-    eq. 2.6 there and stays invariant to shifts of either angle by any multiple of :math:`2\\pi`.
+    :math:`\mu(\theta, \theta') = \min_{k \in \{1, 0, -1\}} |\theta - (\theta' + 2k\pi)|`
+    for angles in :math:`(-\pi, \pi]` (whose difference is within :math:`2\pi`); computed as
+    the circular distance :math:`|\mathrm{wrap}(\theta - \theta')| \in [0, \pi]`, which equals
+    eq. 2.6 there and stays invariant to shifts of either angle by any multiple of :math:`2\pi`.
     """
     diff = np.asarray(theta, dtype=float) - np.asarray(theta_prime, dtype=float)
     return np.abs(np.mod(diff + np.pi, 2.0 * np.pi) - np.pi)
 
 
 def f(p, q, lambda1: float = LAMBDA1, lambda2: float = LAMBDA2) -> np.ndarray:
-    """Distance between two interaction descriptors, eq. 2.5.
+    r"""Distance between two interaction descriptors, eq. 2.5.
 
     .. math::
-        f(\\mathbf p_{ij}, \\mathbf p_{kl}) = \\min\\{
-            2 - (\\mathbb 1(a_i = a_k) + \\mathbb 1(a_j = a_l))
-              + \\lambda_1 (\\mu(\\theta_i, \\theta_k) + \\mu(\\theta_j, \\theta_l)),
-            2 - (\\mathbb 1(a_i = a_l) + \\mathbb 1(a_j = a_k))
-              + \\lambda_1 (\\mu(\\theta_i, \\theta_l) + \\mu(\\theta_j, \\theta_k)) \\}
-          + \\lambda_2 |d_{ij} - d_{kl}|
+        f(\mathbf p_{ij}, \mathbf p_{kl}) = \min\{
+            2 - (\mathbb 1(a_i = a_k) + \mathbb 1(a_j = a_l))
+              + \lambda_1 (\mu(\theta_i, \theta_k) + \mu(\theta_j, \theta_l)),
+            2 - (\mathbb 1(a_i = a_l) + \mathbb 1(a_j = a_k))
+              + \lambda_1 (\mu(\theta_i, \theta_l) + \mu(\theta_j, \theta_k)) \}
+          + \lambda_2 |d_{ij} - d_{kl}|
 
     The min over the two orderings makes :math:`f` zero for a descriptor and its swap
-    :math:`\\mathbf p_{ji}` (thesis §2.4). Vectorised: ``p`` and ``q`` (..., 5) broadcast.
+    :math:`\mathbf p_{ji}` (thesis §2.4). Vectorised: ``p`` and ``q`` (..., 5) broadcast.
     """
     p = np.asarray(p, dtype=float)
     q = np.asarray(q, dtype=float)
@@ -254,17 +254,17 @@ def f_matrix(P, lambda1: float = LAMBDA1, lambda2: float = LAMBDA2) -> np.ndarra
 
 
 def word_affinity(P, lambda1: float = LAMBDA1, lambda2: float = LAMBDA2) -> np.ndarray:
-    """Similarity :math:`\\delta = e^{-f^2}` of thesis §2.4 between all descriptors, (N, N)."""
+    r"""Similarity :math:`\delta = e^{-f^2}` of thesis §2.4 between all descriptors, (N, N)."""
     return np.exp(-(f_matrix(P, lambda1, lambda2) ** 2))
 
 
 class PoseActivityWords(BaseEstimator):
-    """Dictionary of pose-activity words learned by spectral clustering, thesis §2.4.
+    r"""Dictionary of pose-activity words learned by spectral clustering, thesis §2.4.
 
     Parameters
     ----------
     n_words : int, default 30
-        Dictionary size :math:`|\\mathcal K|` (thesis §2.7: 30 for dataset A, 12 for A' and B).
+        Dictionary size :math:`|\mathcal K|` (thesis §2.7: 30 for dataset A, 12 for A' and B).
     lambda1, lambda2 : float
         Weights of eq. 2.5 (thesis §2.7: 0.33 and 0.25).
     random_state : int or None
@@ -272,14 +272,14 @@ class PoseActivityWords(BaseEstimator):
     Attributes
     ----------
     labels_ : ndarray of int, shape (N,)
-        The word :math:`\\tilde\\xi_{ij}` of each training descriptor.
+        The word :math:`\tilde\xi_{ij}` of each training descriptor.
     affinity_ : ndarray, shape (N, N)
         The precomputed similarity :math:`e^{-f^2}` that was clustered.
 
     Notes
     -----
     There is no ``predict``: the thesis never assigns words at test time; the two-person mapping
-    :math:`\\phi_2` predicts word posteriors from the pairwise features instead (eq. 2.4).
+    :math:`\phi_2` predicts word posteriors from the pairwise features instead (eq. 2.4).
     """
 
     def __init__(self, n_words=30, lambda1=LAMBDA1, lambda2=LAMBDA2, random_state=None):

@@ -1,19 +1,32 @@
 """Figures of notebook 02 (thesis chapter 2): Fig. 2.2, 2.3, 2.5 and 2.6.
 
-Plain matplotlib; every function draws into the axes it is given (or a new figure) and returns
-them, so the notebook can save or arrange the figures.
+Plain matplotlib. The ``plot_*`` and :func:`draw_frame` functions draw what they are given into
+the axes they are given (or a new figure) and return them; the ``figure_*`` functions lay out a
+thesis figure from a run of :func:`~.chapter2.run_table_2_1` and return the figure, so the
+notebook can save it.
 """
 
 from __future__ import annotations
 
+import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.patches import Arc, Circle, Rectangle
+from sklearn.metrics import ConfusionMatrixDisplay
+
+from .chapter2 import busiest_test_frames
+from .labels import ACTIVITIES
+from .pairwise import interaction_descriptor
 
 __all__ = [
     "ACTIVITY_COLOURS",
     "draw_frame",
+    "figure_2_3",
+    "figure_2_5",
+    "figure_2_6",
     "plot_confusion",
     "plot_pair_geometry",
     "plot_words",
+    "show_test_frame",
 ]
 
 #: One colour per activity name (A's and B's activities together), as in Fig. 2.5's boxes.
@@ -31,8 +44,6 @@ ACTIVITY_COLOURS = {
 
 
 def _axes(ax, figsize, projection=None):
-    import matplotlib.pyplot as plt
-
     if ax is not None:
         return ax
     fig = plt.figure(figsize=figsize)
@@ -40,17 +51,13 @@ def _axes(ax, figsize, projection=None):
 
 
 def plot_pair_geometry(P_i=(0.0, 0.0), P_j=(2.0, 0.6), heading_i=0.9, heading_j=2.6, ax=None):
-    """Fig. 2.2 (right): the interaction descriptor's geometry seen from above.
+    r"""Fig. 2.2 (right): the interaction descriptor's geometry seen from above.
 
     Two persons at ground positions ``P_i``, ``P_j`` (metres) with headings (radians, world
     frame); draws the line :math:`P_iP_j`, the distance :math:`d_{ij}` and the angles
-    :math:`\\theta_i, \\theta_j` as :func:`~.pairwise.interaction_descriptor` measures them
+    :math:`\theta_i, \theta_j` as :func:`~.pairwise.interaction_descriptor` measures them
     (from the direction towards the other person to the person's heading, counter-clockwise).
     """
-    from matplotlib.patches import Arc
-
-    from .pairwise import interaction_descriptor
-
     ax = _axes(ax, (5, 4))
     P_i, P_j = np.asarray(P_i, float), np.asarray(P_j, float)
     d, theta_i, theta_j, _, _ = interaction_descriptor(P_i, P_j, heading_i, heading_j, 0, 0)
@@ -90,29 +97,25 @@ def plot_pair_geometry(P_i=(0.0, 0.0), P_j=(2.0, 0.6), heading_i=0.9, heading_j=
 
 
 def _person_patch(P):
-    from matplotlib.patches import Circle
-
     return Circle(P, 0.22, facecolor="0.85", edgecolor="k")
 
 
 def plot_words(descriptors, words, activity: int, ax=None, names=None, max_points=2000, seed=0):
-    """Fig. 2.3: the pose-activity words of the pairs where both persons do ``activity``.
+    r"""Fig. 2.3: the pose-activity words of the pairs where both persons do ``activity``.
 
     Parameters
     ----------
     descriptors : array (N, 5)
-        Interaction descriptors :math:`(d_{ij}, \\theta_i, \\theta_j, a_i, a_j)` of the
+        Interaction descriptors :math:`(d_{ij}, \theta_i, \theta_j, a_i, a_j)` of the
         clustered training pairs (``GroupActivityModel.word_descriptors_``).
     words : array (N,)
         Their words (``GroupActivityModel.words_.labels_``).
     activity : int
         Activity label index; the pairs with :math:`a_i = a_j =` ``activity`` are drawn in
-        :math:`(\\theta_i, \\theta_j, d_{ij})`, one colour per word.
+        :math:`(\theta_i, \theta_j, d_{ij})`, one colour per word.
     names : sequence of str, optional
         Activity names for the title.
     """
-    import matplotlib.pyplot as plt
-
     ax = _axes(ax, (5, 4), projection="3d")
     desc = np.asarray(descriptors, float)
     words = np.asarray(words)
@@ -154,8 +157,6 @@ def draw_frame(image, boxes, labels, names, truth=None, ax=None, title=None):
     truth : array (I,), optional
         True labels: a wrong prediction gets a dashed box and the true name after a slash.
     """
-    from matplotlib.patches import Rectangle
-
     ax = _axes(ax, (6, 4.5))
     ax.imshow(image)
     boxes = np.asarray(boxes, float)
@@ -183,10 +184,10 @@ def draw_frame(image, boxes, labels, names, truth=None, ax=None, title=None):
 
 
 def plot_confusion(truth, predicted, names, ax=None, title=None):
-    """Fig. 2.6: row-normalised confusion matrix (% of each true activity), scikit-learn's
-    :class:`~sklearn.metrics.ConfusionMatrixDisplay`."""
-    from sklearn.metrics import ConfusionMatrixDisplay
+    """Fig. 2.6: row-normalised confusion matrix (% of each true activity).
 
+    Drawn by scikit-learn's :class:`~sklearn.metrics.ConfusionMatrixDisplay`.
+    """
     ax = _axes(ax, (4.5, 4))
     labels = np.arange(len(names))
     ConfusionMatrixDisplay.from_predictions(
@@ -204,3 +205,85 @@ def plot_confusion(truth, predicted, names, ax=None, title=None):
     if title:
         ax.set_title(title, fontsize=9)
     return ax
+
+
+def _test_image(run, dataset: str, scene: dict):
+    return run.data[dataset]["images"][(scene["sequence"], int(scene["frame"]))]
+
+
+def figure_2_5(run, dataset: str = "A", n_frames: int = 3, variants=("single", "full")):
+    """Fig. 2.5: the most crowded test frames, boxes coloured by the truth and by each variant.
+
+    One row per frame (:func:`~.chapter2.busiest_test_frames`, at most one per video), one
+    column for the truth and one per variant (dashed: wrong, with the true activity after the
+    slash).
+    """
+    names = ACTIVITIES[dataset]
+    test = run.data[dataset]["test"]
+    crowded = busiest_test_frames(run, dataset, n_frames)
+    columns = 1 + len(variants)
+    fig, axes = plt.subplots(
+        len(crowded), columns, figsize=(4 * columns, 3.2 * len(crowded)), squeeze=False
+    )
+    for row, k in zip(axes, crowded, strict=True):
+        scene = test[k]
+        image = _test_image(run, dataset, scene)
+        title = f"{scene['sequence']} frame {scene['frame']}"
+        draw_frame(image, scene["boxes"], scene["activity"], names, ax=row[0],
+                   title=f"{title}: truth")  # fmt: skip
+        for ax, variant in zip(row[1:], variants, strict=True):
+            labels = run.predictions[dataset][variant][k]
+            draw_frame(image, scene["boxes"], labels, names, truth=scene["activity"], ax=ax,
+                       title=f"{title}: {variant}")  # fmt: skip
+    return fig
+
+
+def figure_2_3(run, dataset: str = "A'", activities=("talking", "queueing"), variant="full"):
+    """Fig. 2.3: the pose-activity words of the training pairs of ``activities``, side by side.
+
+    The words and descriptors are those of the ``variant`` model fitted on ``dataset``.
+    """
+    model = run.models[dataset][variant]
+    names = ACTIVITIES[dataset]
+    fig = plt.figure(figsize=(5.5 * len(activities), 4.5))
+    for k, activity in enumerate(activities):
+        ax = fig.add_subplot(1, len(activities), k + 1, projection="3d")
+        plot_words(model.word_descriptors_, model.words_.labels_, names.index(activity), ax=ax,
+                   names=names)  # fmt: skip
+    return fig
+
+
+def figure_2_6(run, variant: str = "full"):
+    """Fig. 2.6: the confusion matrix of ``variant`` on the test persons of each data set."""
+    fig, axes = plt.subplots(1, len(run.data), figsize=(5 * len(run.data), 4.6), squeeze=False)
+    for ax, dataset in zip(axes[0], run.data, strict=True):
+        truth = np.concatenate([s["activity"] for s in run.data[dataset]["test"]])
+        predicted = np.concatenate(run.predictions[dataset][variant])
+        plot_confusion(truth, predicted, ACTIVITIES[dataset], ax=ax,
+                       title=f"dataset {dataset}, {variant} model")  # fmt: skip
+    fig.tight_layout()
+    return fig
+
+
+def show_test_frame(run, dataset: str = "A", variant: str = "full", index: int = 0):
+    """One test frame of ``dataset`` with the labels of ``variant`` (dashed where wrong).
+
+    ``index`` is clipped to the test frames. Returns the axes, or None (saying why) when Table
+    2.1 has no such cell.
+    """
+    if variant not in run.predictions[dataset]:
+        print(f"Table 2.1 has no {variant} cell for {dataset}: {list(run.predictions[dataset])}")
+        return None
+    scenes = run.data[dataset]["test"]
+    index = min(index, len(scenes) - 1)
+    scene = scenes[index]
+    _, ax = plt.subplots(figsize=(7, 5))
+    return draw_frame(
+        _test_image(run, dataset, scene),
+        scene["boxes"],
+        run.predictions[dataset][variant][index],
+        ACTIVITIES[dataset],
+        truth=scene["activity"],
+        ax=ax,
+        title=f"{dataset}, {variant}: {scene['sequence']} frame {scene['frame']}",
+    )

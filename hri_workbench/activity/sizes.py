@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..profiles import register_sizes
+from ..validation import check_int, check_real
 
 __all__ = ["Chapter2Sizes"]
 
@@ -38,10 +39,9 @@ class Chapter2Sizes:
     runs: int
 
     def __post_init__(self) -> None:
-        if not 0.0 < self.test_fraction < 1.0:
-            raise ValueError(f"test_fraction must be in (0, 1), got {self.test_fraction}")
-        if self.sequences < 3:
-            raise ValueError(f"sequences must be >= 3 (train and test), got {self.sequences}")
+        check_real(self.test_fraction, "test_fraction", low=0.0, high=1.0, low_open=True,
+                   high_open=True)  # fmt: skip
+        check_int(self.sequences, "sequences", low=3)  # videos to train and test on
 
 
 register_sizes(

@@ -1,15 +1,15 @@
-"""Structured SVM learning of the energy's weights, eq. 2.8 — block-coordinate Frank-Wolfe.
+r"""Structured SVM learning of the energy's weights, eq. 2.8 — block-coordinate Frank-Wolfe.
 
-Thesis §2.5 learns :math:`\\mathbf w` of eq. 2.7 with a margin-rescaled structured SVM (its ref.
+Thesis §2.5 learns :math:`\mathbf w` of eq. 2.7 with a margin-rescaled structured SVM (its ref.
 [121], pystruct):
 
 .. math::
-    \\mathbf w^* = \\arg\\min_{\\mathbf w} \\tfrac12 \\|\\mathbf w\\|^2
-        + C \\sum_{n=1}^N H_n(\\mathbf w),
-    \\quad H_n(\\mathbf w) = \\max_{\\mathbf A} \\mathbf w^\\top
-        \\phi(\\tilde{\\mathbf X}^{(n)}, \\tilde{\\mathbf Y}^{(n)}, \\mathbf A)
-      - \\mathbf w^\\top \\phi(\\dots, \\tilde{\\mathbf A}^{(n)})
-      + \\Delta(\\tilde{\\mathbf A}^{(n)}, \\mathbf A).
+    \mathbf w^* = \arg\min_{\mathbf w} \tfrac12 \|\mathbf w\|^2
+        + C \sum_{n=1}^N H_n(\mathbf w),
+    \quad H_n(\mathbf w) = \max_{\mathbf A} \mathbf w^\top
+        \phi(\tilde{\mathbf X}^{(n)}, \tilde{\mathbf Y}^{(n)}, \mathbf A)
+      - \mathbf w^\top \phi(\dots, \tilde{\mathbf A}^{(n)})
+      + \Delta(\tilde{\mathbf A}^{(n)}, \mathbf A).
 
 pystruct does not install on Python 3.11, so the solver is written here: the block-coordinate
 Frank-Wolfe algorithm with exact line search of Lacoste-Julien, Jaggi, Schmidt & Pletscher,
@@ -18,14 +18,14 @@ It works on the dual of the n-slack problem: each pass visits the examples in ra
 the loss-augmented oracle once per example and moves that example's block of dual variables
 toward the oracle's corner with the step that maximises the dual. The dual objective therefore
 never decreases, and the Frank-Wolfe duality gap (primal minus dual; it needs one more oracle pass)
-bounds the primal suboptimality of the current :math:`\\mathbf w`, which gives a stopping rule.
-With the paper's :math:`\\lambda = 1 / (C N)` its objective is the one above divided by
+bounds the primal suboptimality of the current :math:`\mathbf w`, which gives a stopping rule.
+With the paper's :math:`\lambda = 1 / (C N)` its objective is the one above divided by
 :math:`C N`; the objectives stored here are in the thesis's scaling (eq. 2.8).
 With an approximate oracle (ICM for large groups, :func:`~hri_workbench.activity.energy.infer`)
 the primal objective, hence the gap, can be underestimated.
 
-A *problem* gives the model's structure: ``joint_feature(x, y)`` (:math:`\\phi`),
-``loss_augmented(x, y, w)`` (:math:`\\arg\\max_{\\mathbf A} \\mathbf w^\\top \\phi + \\Delta`),
+A *problem* gives the model's structure: ``joint_feature(x, y)`` (:math:`\phi`),
+``loss_augmented(x, y, w)`` (:math:`\arg\max_{\mathbf A} \mathbf w^\top \phi + \Delta`),
 ``inference(x, w)`` (for :meth:`StructuredSVM.predict`) and optionally ``loss(y, y_hat)``
 (default: the unnormalised Hamming loss of §2.5). Without a problem object, each example may be a
 mapping holding these callables (:class:`CallableProblem`).
@@ -45,7 +45,7 @@ __all__ = ["CallableProblem", "StructuredSVM", "hamming"]
 
 
 def hamming(y, y_hat) -> float:
-    """Unnormalised Hamming loss :math:`\\sum_i \\mathbb 1(y_i \\neq \\hat y_i)` (thesis §2.5)."""
+    r"""Unnormalised Hamming loss :math:`\sum_i \mathbb 1(y_i \neq \hat y_i)` (thesis §2.5)."""
     return float(np.sum(np.asarray(y) != np.asarray(y_hat)))
 
 
@@ -64,15 +64,19 @@ class CallableProblem:
         return x[key]
 
     def joint_feature(self, x, y):
+        """The example's ``joint_feature(y)``."""
         return self._get(x, "joint_feature")(y)
 
     def loss_augmented(self, x, y, w):
+        """The example's ``loss_augmented(y, w)``."""
         return self._get(x, "loss_augmented")(y, w)
 
     def inference(self, x, w):
+        """The example's ``inference(w)``."""
         return self._get(x, "inference")(w)
 
     def loss(self, x, y, y_hat):
+        """The example's ``loss(y, y_hat)``, else the Hamming loss."""
         return x["loss"](y, y_hat) if "loss" in x else hamming(y, y_hat)
 
 
@@ -207,14 +211,14 @@ class StructuredSVM(BaseEstimator):
         return 0.5 * lam * float(w @ w) + hinge / len(X)
 
     def decision_function(self, X, Y):
-        """Energies :math:`\\mathbf w^\\top \\phi(x, y)` of given labellings."""
+        r"""Energies :math:`\mathbf w^\top \phi(x, y)` of given labellings."""
         problem = self._problem()
         return np.array(
             [float(self.w_ @ problem.joint_feature(x, y)) for x, y in zip(X, Y, strict=True)]
         )
 
     def predict(self, X):
-        """:math:`\\arg\\max_y \\mathbf w^\\top \\phi(x, y)` for each example (``inference``)."""
+        r""":math:`\arg\max_y \mathbf w^\top \phi(x, y)` for each example (``inference``)."""
         if not hasattr(self, "w_"):
             raise ValueError("this StructuredSVM is not fitted yet; call fit first")
         problem = self._problem()

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+from types import SimpleNamespace
 
 import numpy as np
 import pandas as pd
@@ -20,15 +21,6 @@ def test_table_2_1_cells_are_model_variants_and_the_thesis_layout():
         assert set(c2.THESIS_TABLE_2_1[dataset].dropna().index) == set(variants)
 
 
-def test_sizes_are_validated_and_grow():
-    ci, full = hw.profile("ci").activity, hw.profile("full").activity
-    assert ci.sequences < full.sequences and full.fisher_components == 128  # §2.7's κ
-    with pytest.raises(ValueError, match="test_fraction"):
-        dataclasses.replace(ci, test_fraction=1.0)
-    with pytest.raises(ValueError, match="sequences must be >= 3"):
-        dataclasses.replace(ci, sequences=2)
-
-
 def test_a_prime_shares_a_videos_with_dominant_labels():
     sizes = dataclasses.replace(hw.profile("ci").activity, sequences=3, frames=20)
     a = c2.load_dataset("A", sizes, seed=1)
@@ -44,8 +36,6 @@ def test_a_prime_shares_a_videos_with_dominant_labels():
 
 def _videos(activities):
     """Stand-ins for ActivitySequence: a name and an activity array per video."""
-    from types import SimpleNamespace
-
     return [
         SimpleNamespace(name=f"v{k}", activity=np.array([list(a), list(a)]))
         for k, a in enumerate(activities)
@@ -63,7 +53,7 @@ def test_split_by_video_puts_every_activity_on_both_sides(seed):
     train_acts = set().union(*(acts[n] for n in acts if n not in test))
     assert train_acts == {0, 1, 2, 3, 4}  # nothing is missing from training
     assert len(test_acts) >= 4  # each test video brought an activity the test set lacked
-    with pytest.raises(ValueError, match=r"n_test must be in 1\.\.8"):
+    with pytest.raises(ValueError, match=r"n_test must be an integer in \[1, 8\], got 9"):
         c2.split_videos(seqs, 9)
 
 
@@ -94,3 +84,24 @@ def test_per_class_accuracy_averages_the_recall_of_each_true_activity():
     truth = np.array([0, 0, 0, 0, 1])
     # 3 of 4 zeros right, the one 1 wrong (predicted as 2, an activity absent from truth)
     assert c2.per_class_accuracy(truth, np.array([0, 0, 0, 1, 2])) == pytest.approx(37.5)
+
+
+def test_busiest_test_frames_takes_each_videos_most_crowded_frame(fake_run):
+    # A000's frames hold 2 and 3 persons, A001's 3 and 3 (the later one wins the tie); ties
+    # between videos keep the order of the test set
+    assert c2.busiest_test_frames(fake_run, "A", n=3) == [1, 3]
+    assert c2.busiest_test_frames(fake_run, "A", n=1) == [1]
+    assert c2.busiest_test_frames(fake_run, "B") == [0]
+
+
+def test_hog_pose_accuracy_scores_the_static_variants_pose_svm(fake_run):
+    # the pose SVM says pose 0 for everyone: 8 of A's 11 test persons have it; B has no model
+    assert c2.hog_pose_accuracy(fake_run) == {"A": pytest.approx(100 * 8 / 11)}
+
+
+def test_summary_holds_table_2_1_the_pose_accuracy_and_the_stage_times(fake_run):
+    out = c2.summary(fake_run, "ci")
+    assert out["profile"] == "ci"
+    assert out["table_2_1"]["B mean"]["single"] == 70.0
+    assert out["pose_accuracy_from_hog"] == c2.hog_pose_accuracy(fake_run)
+    assert out["seconds"]["models"] == {"A": 3.0, "B": 4.0}

@@ -64,3 +64,40 @@ def test_words_plot_shows_only_the_pairs_of_the_activity():
     )
     assert sum(len(c.get_offsets()) for c in ax.collections) == 25
     assert ax.get_title() == "talking: 25 pairs, 5 words"
+
+
+def _boxes(ax):
+    return [p for p in ax.patches if isinstance(p, Rectangle)]
+
+
+def test_figure_2_5_shows_the_truth_and_each_variant_on_the_busiest_frames(fake_run):
+    fig = plots.figure_2_5(fake_run, "A", n_frames=2, variants=("single", "full"))
+    axes = np.array(fig.axes).reshape(2, 3)
+    assert [ax.get_title() for ax in axes[:, 0]] == ["A000 frame 20: truth", "A001 frame 20: truth"]
+    assert axes[1, 2].get_title() == "A001 frame 20: full"
+    # the truth and the single model (which predicts the truth here) draw no dashed box; the
+    # full model (activity 1 for everyone) is wrong on A001's queue
+    assert {r.get_linestyle() for ax in axes[:, :2].ravel() for r in _boxes(ax)} == {"-"}
+    assert [r.get_linestyle() for r in _boxes(axes[1, 2])] == ["--"] * 3
+
+
+def test_figure_2_3_draws_one_3d_panel_per_activity(fake_run):
+    fig = plots.figure_2_3(fake_run, "A", activities=("talking", "queueing"))
+    assert [ax.get_title() for ax in fig.axes] == [
+        "talking: 2 pairs, 2 words",
+        "queueing: 0 pairs, 0 words",
+    ]
+
+
+def test_figure_2_6_has_one_confusion_matrix_per_dataset(fake_run):
+    fig = plots.figure_2_6(fake_run)
+    assert [ax.get_title() for ax in fig.axes] == ["dataset A, full model", "dataset B, full model"]
+    shown = fig.axes[0].images[0].get_array()
+    np.testing.assert_allclose(shown[:, 1], [1.0, 1.0, 1.0, 1.0, 1.0])  # always "waiting"
+
+
+def test_show_test_frame_says_when_table_2_1_has_no_such_cell(fake_run, capsys):
+    assert plots.show_test_frame(fake_run, "B", "single") is None
+    assert "no single cell for B" in capsys.readouterr().out
+    ax = plots.show_test_frame(fake_run, "A", "full", index=99)  # clipped to the last frame
+    assert ax.get_title() == "A, full: A001 frame 20"
