@@ -45,6 +45,10 @@ backwards), positive abduction moves an arm out sideways, positive head yaw turn
 person's left.
 
 This geometry is written by hand: no library at hand builds articulated humanoids for pybullet.
+It is one module of some 600 lines on purpose: the proportions, the body built from them, its
+pose and its landmark queries are one skeleton, which chapter 2's numpy kinematics
+(:mod:`hri_workbench.activity.video.kinematics`, tested against this module) mirror name for
+name.
 """
 
 from __future__ import annotations
@@ -53,6 +57,8 @@ from dataclasses import dataclass
 
 import numpy as np
 import pybullet as p
+
+from ..validation import check_real
 
 __all__ = [
     "BODY_SHAPES",
@@ -182,8 +188,10 @@ _Q_ID = (0.0, 0.0, 0.0, 1.0)
 
 
 def _sphere_point(radius: float, azimuth: float, elevation: float) -> np.ndarray:
-    """The point of a sphere (centred at the origin of the head frame) in a direction: azimuth
-    from the face's +x towards the person's left (+y), elevation upwards."""
+    """The point of a sphere (centred at the origin of the head frame) in a direction.
+
+    The azimuth turns from the face's +x towards the person's left (+y), the elevation upwards.
+    """
     return radius * np.array(
         [
             np.cos(elevation) * np.cos(azimuth),
@@ -237,10 +245,8 @@ class Humanoid:
         colour: tuple[float, float, float] | None = None,
         seed: int | np.random.Generator | None = None,
     ) -> None:
-        if not 0.5 <= float(height) <= 2.5:
-            raise ValueError(f"height must be in [0.5, 2.5] m, got {height}")
-        if not 0.5 <= float(build) <= 2.0:
-            raise ValueError(f"build must be in [0.5, 2.0], got {build}")
+        check_real(height, "height", low=0.5, high=2.5)  # metres
+        check_real(build, "build", low=0.5, high=2.0)
         rng = np.random.default_rng(seed)
         if colour is None:
             colour = tuple(rng.uniform(0.1, 0.9, size=3))
@@ -547,16 +553,21 @@ class Humanoid:
         return self._links.copy()
 
     def landmark_depths(self) -> np.ndarray:
-        """(18,) how deep (metres) each landmark lies below the surface of its link: 0 for the
-        nose, eyes and ears (on the head sphere), at most the enclosing shape's thickness for
-        the joint centres. A ray from a viewpoint to an unhidden landmark first hits the body
-        at most this far before it (see :meth:`visibility`)."""
+        """(18,) how deep (metres) each landmark lies below the surface of its link.
+
+        0 for the nose, eyes and ears (on the head sphere), at most the enclosing shape's
+        thickness for the joint centres. A ray from a viewpoint to an unhidden landmark first
+        hits the body at most this far before it (see :meth:`visibility`).
+        """
         return self._depths.copy()
 
     def visibility(self, origin, tolerance: float = 0.02) -> np.ndarray:
-        """(18,) whether each landmark is seen from ``origin`` (3,) (world, metres): the first
-        thing the ray to it hits is this body, within :meth:`landmark_depths` + ``tolerance``
-        of the landmark (:func:`visible_from`). Other bodies of the scene occlude too."""
+        """(18,) whether each landmark is seen from ``origin`` (3,) (world, metres).
+
+        Seen: the first thing the ray to it hits is this body, within :meth:`landmark_depths` +
+        ``tolerance`` of the landmark (:func:`visible_from`). Other bodies of the scene occlude
+        too.
+        """
         return visible_from(
             self.client_id,
             origin,
@@ -585,15 +596,14 @@ class Humanoid:
 
 
 def visible_from(client_id: int, origin, points, tolerance=0.02, body_id=None) -> np.ndarray:
-    """Whether each point (n, 3) is seen from ``origin`` (3,): the ray from ``origin`` to the
-    point hits nothing, or first hits (``body_id``, when given) within ``tolerance`` metres of
-    the point.
+    """Whether each point (n, 3) is seen from ``origin`` (3,).
 
-    ``tolerance`` is a float or one per point (n,): landmarks on a surface need only a small
-    margin, joint centres inside a limb need the limb's thickness
-    (:meth:`Humanoid.landmark_depths`). A hidden landmark's ray stops on whatever hides it —
-    the back of the head for the eyes of a person seen from behind. One ``rayTestBatch`` call
-    (at most 16384 rays).
+    Seen: the ray from ``origin`` to the point hits nothing, or first hits (``body_id``, when
+    given) within ``tolerance`` metres of the point. ``tolerance`` is a float or one per point
+    (n,): landmarks on a surface need only a small margin, joint centres inside a limb need the
+    limb's thickness (:meth:`Humanoid.landmark_depths`). A hidden landmark's ray stops on
+    whatever hides it — the back of the head for the eyes of a person seen from behind. One
+    ``rayTestBatch`` call (at most 16384 rays).
     """
     pts = np.asarray(points, dtype=np.float64)
     if pts.ndim != 2 or pts.shape[1] != 3:

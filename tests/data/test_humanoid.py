@@ -183,8 +183,10 @@ def test_same_seed_same_looks_and_bad_arguments(client):
     assert a.colour == b.colour and a.skin == b.skin and a.trousers == b.trousers
     with pytest.raises(ValueError, match="arms"):
         a.set_pose(0.0, 0.0, 0.0, arms=(0.0, 0.0, 0.0))
-    with pytest.raises(ValueError, match="height"):
+    with pytest.raises(ValueError, match=r"height must be a real number in \[0.5, 2.5\], got 4.0"):
         Humanoid(client, height=4.0)
+    with pytest.raises(ValueError, match=r"build must be a real number in \[0.5, 2\], got 0.2"):
+        Humanoid(client, build=0.2)
     with pytest.raises(ValueError, match="shape"):
         Humanoid.from_shape(client, "giant")
     with pytest.raises(ValueError, match="points"):
