@@ -51,7 +51,6 @@ __all__ = [
     "ground_positions",
     "interaction_descriptor",
     "mu",
-    "pair_descriptors",
     "pose_heading",
     "word_affinity",
     "wrap_angle",
@@ -186,26 +185,6 @@ def interaction_descriptor(P_i, P_j, pose_angle_i, pose_angle_j, a_i, a_j) -> np
     theta_j = wrap_angle(np.asarray(pose_angle_j, dtype=float) - (line + np.pi))
     parts = np.broadcast_arrays(d, theta_i, theta_j, np.asarray(a_i), np.asarray(a_j))
     return np.stack([np.asarray(p, dtype=float) for p in parts], axis=-1)
-
-
-def pair_descriptors(positions, headings, activities) -> tuple[np.ndarray, np.ndarray]:
-    """Descriptors of all ordered pairs ``i != j`` of one frame.
-
-    Returns
-    -------
-    pairs : ndarray, shape (I (I - 1), 2)
-        The ``(i, j)`` index pairs, row-major.
-    descriptors : ndarray, shape (I (I - 1), 5)
-    """
-    positions = np.asarray(positions, dtype=float)
-    n = positions.shape[0]
-    ii, jj = np.nonzero(~np.eye(n, dtype=bool))
-    headings = np.asarray(headings, dtype=float)
-    activities = np.asarray(activities)
-    desc = interaction_descriptor(
-        positions[ii], positions[jj], headings[ii], headings[jj], activities[ii], activities[jj]
-    )
-    return np.stack([ii, jj], axis=1), desc
 
 
 def mu(theta, theta_prime) -> np.ndarray:

@@ -61,6 +61,11 @@ def test_ssvm_optimises_eq_2_8_and_separates_an_agreement_problem():
     unary_error = np.mean(np.concatenate([x["phi1"].argmax(1) for x in X]) != truth)
     assert unary_error > 0.1  # the unary features alone mislabel some persons
     assert error <= 0.01
+    # predict maximises the energy that decision_function gives (exact inference here)
+    best = ssvm.decision_function(X, ssvm.predict(X))
+    assert np.all(best >= ssvm.decision_function(X, Y) - 1e-9)
+    rivals = [np.roll(y, 1) for y in ssvm.predict(X)]
+    assert np.all(best >= ssvm.decision_function(X, rivals) - 1e-9)
 
 
 def test_ssvm_accepts_examples_that_carry_their_callables():

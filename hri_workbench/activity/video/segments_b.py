@@ -11,6 +11,8 @@ there into the new formation.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from ..labels import wrap_angle
@@ -41,6 +43,13 @@ NEXT_ACTIVITIES = {
 _X0, _X1, _Y0, _Y1 = GROUND_REGION
 
 
+class _Start(NamedTuple):
+    """Where the people stand (n, 2) and which way they face (n,) when an activity starts."""
+
+    xy: np.ndarray
+    heading: np.ndarray | None
+
+
 def _well_in_view(q) -> bool:
     """Whether a ground point is in the region and in the default camera's view.
 
@@ -58,8 +67,9 @@ def _centre(rng, start_xy=None, spread=1.5):
     return REGION_CENTRE + rng.uniform(-spread, spread, 2) * [1.0, 0.7]
 
 
-def _talking(plan, t0, t1, rng, dt, start_xy, start_heading):
+def _talking(plan, t0, t1, rng, dt, start: _Start | None):
     """On a circle facing its centre; a group arriving walks to its places first (3 s)."""
+    start_xy = None if start is None else start.xy
     n = plan.target.shape[1]
     fresh = start_xy is None
     c = _centre(rng, start_xy)
@@ -71,8 +81,9 @@ def _talking(plan, t0, t1, rng, dt, start_xy, start_heading):
         plan.vmax[t0 + int(3.0 / dt) : t1] = 0.5
 
 
-def _queueing(plan, t0, t1, rng, dt, start_xy, start_heading):
+def _queueing(plan, t0, t1, rng, dt, start: _Start | None):
     """A single-file line; a group arriving takes its places in the order it stands (4 s)."""
+    start_xy = None if start is None else start.xy
     n = plan.target.shape[1]
     fresh = start_xy is None
     direction = rng.uniform(-np.pi, np.pi)
@@ -86,11 +97,12 @@ def _queueing(plan, t0, t1, rng, dt, start_xy, start_heading):
         plan.vmax[t0 : t0 + int(4.0 / dt)] = 1.1
 
 
-def _gathering(plan, t0, t1, rng, dt, start_xy, start_heading):
+def _gathering(plan, t0, t1, rng, dt, start: _Start | None):
     """Walking in to a circle of radius 0.55–0.8 m around a meeting point, facing its centre.
 
     From 3–5 m away (a group arriving: from where it is), 1.0–1.4 m/s, 0–2 s apart.
     """
+    start_xy = None if start is None else start.xy
     n = plan.target.shape[1]
     m = _centre(rng, None, spread=1.2)
     ang = rng.uniform(0, 2 * np.pi) + 2 * np.pi * np.arange(n) / n + rng.uniform(-0.4, 0.4, n)
@@ -110,12 +122,13 @@ def _gathering(plan, t0, t1, rng, dt, start_xy, start_heading):
         plan.vmax[t0:t1, j] = v[j]
 
 
-def _dismissal(plan, t0, t1, rng, dt, start_xy, start_heading):
+def _dismissal(plan, t0, t1, rng, dt, start: _Start | None):
     """Standing close together, then walking outward until out of the scene.
 
     On a circle of radius 0.45–0.65 m for 1.5–3 s (a group arriving: where it is, 0.5–1 s),
     then outward (±0.3 rad), 1.1–1.6 m/s, 0–1 s apart.
     """
+    start_xy = None if start is None else start.xy
     n = plan.target.shape[1]
     if start_xy is None:
         c = _centre(rng, None, spread=1.2)
@@ -160,12 +173,13 @@ def _waypoints(rng, start, heading, length):
     return pts
 
 
-def _walking_together(plan, t0, t1, rng, dt, start_xy, start_heading):
+def _walking_together(plan, t0, t1, rng, dt, start: _Start | None):
     """Side by side along a smooth path through the view.
 
     One row (two rows over three people), 0.6–0.75 m apart, 1.0–1.3 m/s; a group arriving
     keeps its mean heading.
     """
+    start_xy = None if start is None else start.xy
     n = plan.target.shape[1]
     T = t1 - t0
     c = _centre(rng, start_xy)
@@ -173,8 +187,8 @@ def _walking_together(plan, t0, t1, rng, dt, start_xy, start_heading):
     v = rng.uniform(1.0, 1.3)
     length = v * T * dt + lag.max() + 4.0
     h = rng.uniform(-np.pi, np.pi)
-    if start_xy is not None and start_heading is not None:
-        h = float(np.angle(np.exp(1j * start_heading).mean()))
+    if start is not None and start.heading is not None:
+        h = float(np.angle(np.exp(1j * start.heading).mean()))
     path = Path(catmull_rom(_waypoints(rng, c - 1.0 * unit(h), h, length)))
     follow(plan, t0, t1, path, v, lag - lag.min(), lat, -lag.max() / v - 1.0 / v, rng,
            vmax_factor=1.6, present_on_path=False)  # fmt: skip
@@ -203,8 +217,9 @@ def _chase_positions(rng, n, T, dt):
     return s[:, perm]
 
 
-def _chasing(plan, t0, t1, rng, dt, start_xy, start_heading):
+def _chasing(plan, t0, t1, rng, dt, start: _Start | None):
     """Running the same way round a loop of 2.5–3.5 × 1.5–2.0 m semi-axes."""
+    start_xy = None if start is None else start.xy
     n = plan.target.shape[1]
     c = _centre(rng, start_xy, spread=0.8)
     a, bb = rng.uniform(2.5, 3.5), rng.uniform(1.5, 2.0)
@@ -246,6 +261,7 @@ def fill_segment(activity, plan, t0, t1, rng, dt, start_xy=None, start_heading=N
     start_heading : array (n,), optional
         Their headings at t0.
     """
-    _STAGE[activity](plan, t0, t1, rng, dt, start_xy, start_heading)
-    if start_xy is None:
+    start = None if start_xy is None else _Start(start_xy, start_heading)
+    _STAGE[activity](plan, t0, t1, rng, dt, start)
+    if start is None:
         plan.reset[t0] = True
