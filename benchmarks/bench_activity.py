@@ -32,7 +32,7 @@ import time
 import numpy as np
 
 import hri_workbench as hw
-from hri_workbench.activity import chapter2 as c2
+from hri_workbench.activity import experiments as c2
 from hri_workbench.activity.energy import MAX_ENUMERATION
 from hri_workbench.activity.features import hog_features
 from hri_workbench.activity.model import CalibratedLinearSVM, GroupActivityModel

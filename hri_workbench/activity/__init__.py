@@ -5,7 +5,7 @@ video rendered with pybullet), :mod:`.features` (HOG, trajectory sets, Fisher ve
 :mod:`.pairwise` (the interaction descriptor and pose-activity words; §2.4), :mod:`.energy`
 (eq. 2.3 and its inference), :mod:`.ssvm` (the structured SVM of eq. 2.8), :mod:`.model`
 (``GroupActivityModel`` and the variants of Table 2.1), :mod:`.loaders` (the real Collective
-Activity annotations), :mod:`.chapter2` (the notebook's experiments; sizes in :mod:`.sizes`),
+Activity annotations), :mod:`.experiments` (the notebook's experiments; sizes in :mod:`.sizes`),
 :mod:`.thesis` (the thesis's numbers and the claims checked against a run) and :mod:`.plots`
 (the figures). Submodules load on first use.
 """

@@ -2,7 +2,7 @@
 
 Plain matplotlib. The ``plot_*`` and :func:`draw_frame` functions draw what they are given into
 the axes they are given (or a new figure) and return them; the ``figure_*`` functions lay out a
-thesis figure from a run of :func:`~.chapter2.run_table_2_1` and return the figure, so the
+thesis figure from a run of :func:`~.experiments.run_table_2_1` and return the figure, so the
 notebook can save it.
 """
 
@@ -13,7 +13,7 @@ import numpy as np
 from matplotlib.patches import Arc, Circle, Rectangle
 from sklearn.metrics import ConfusionMatrixDisplay
 
-from .chapter2 import busiest_test_frames
+from .experiments import busiest_test_frames
 from .labels import ACTIVITIES
 from .pairwise import interaction_descriptor
 
@@ -214,7 +214,7 @@ def _test_image(run, dataset: str, scene: dict):
 def figure_2_5(run, dataset: str = "A", n_frames: int = 3, variants=("single", "full")):
     """Fig. 2.5: the most crowded test frames, boxes coloured by the truth and by each variant.
 
-    One row per frame (:func:`~.chapter2.busiest_test_frames`, at most one per video), one
+    One row per frame (:func:`~.experiments.busiest_test_frames`, at most one per video), one
     column for the truth and one per variant (dashed: wrong, with the true activity after the
     slash).
     """

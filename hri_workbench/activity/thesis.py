@@ -56,7 +56,7 @@ def _gain(table, better: str, worse: str) -> float:
 
 
 def claims(run) -> list[Claim]:
-    """The claims of Table 2.1 checked on a run (:class:`~.chapter2.Chapter2Run`).
+    """The claims of Table 2.1 checked on a run (:class:`~.experiments.Chapter2Run`).
 
     For every data set the run measured (smoothing: A′ and B only), the gain in points of the
     better variant over the worse, this run's (means over runs) beside the thesis's.

@@ -5,7 +5,7 @@
 networks (:mod:`.networks`, §3.4) and their training (:mod:`.dqn`, §3.3, with
 :mod:`.windows`, :mod:`.replay` and :mod:`.greedy`), the handcrafted policies of Table 3.5
 (:mod:`.policies`), one evaluation protocol for all policies (:mod:`.evaluation`), the geometry
-derived from NAO (:mod:`.geometry`), the notebook's experiments (:mod:`.chapter3`, :mod:`.runs`),
+derived from NAO (:mod:`.geometry`), the notebook's experiments (:mod:`.experiments`, :mod:`.runs`),
 the thesis's numbers and claims (:mod:`.thesis`) and figures (:mod:`.plots`); part 2's NAO
 scene in :mod:`.nao`. Submodules load on first use.
 """
@@ -33,7 +33,7 @@ _EXPORTS = {
 }
 
 _SUBMODULES = (
-    "chapter3",
+    "experiments",
     "config",
     "contract",
     "dqn",

@@ -127,7 +127,7 @@ def _mean_curve(runs) -> pd.Series:
 def training_curves(runs):
     """Fig. 3.4: the mean reward per step during training of every network.
 
-    One panel per reward (``runs``: :func:`~.chapter3.run_table_3_4`'s :class:`~.runs.Runs`);
+    One panel per reward (``runs``: :func:`~.experiments.run_table_3_4`'s :class:`~.runs.Runs`);
     returns the Figure.
     """
     fig, axes = plt.subplots(1, len(REWARDS), figsize=(10, 3.2), sharex=True)
@@ -146,8 +146,8 @@ def training_curves(runs):
 def landmark_curves(runs):
     """Fig. 3.5: LFNet's training curves, full-body landmarks against faces only.
 
-    Full body solid, faces only dashed, per reward (``runs``: :func:`~.chapter3.run_figure_3_5`'s);
-    returns the Figure.
+    Full body solid, faces only dashed, per reward (``runs``: what
+    :func:`~.experiments.run_figure_3_5` returns); returns the Figure.
     """
     fig, ax = plt.subplots(figsize=(6, 3.2))
     for settings, trained in runs:
@@ -170,7 +170,7 @@ def landmark_curves(runs):
 def speaker_weight_bars(terms: dict, alpha: float = 1.0):
     """The reward F + α Σ of eq. (3.1) per policy, stacked.
 
-    From the terms each achieved (:func:`~.chapter3.speaker_terms`); returns the Figure.
+    From the terms each achieved (:func:`~.experiments.speaker_terms`); returns the Figure.
     """
     names = list(terms)
     faces = np.array([terms[n][0] for n in names])
@@ -187,7 +187,7 @@ def speaker_weight_bars(terms: dict, alpha: float = 1.0):
 def camera_strip(recording: dict, count: int = 6):
     """Fig. 3.7: a recorded NAO episode's head-camera images, with their scene times.
 
-    ``count`` images, evenly spread (``recording`` from :func:`~.chapter3.run_transfer`); returns
+    ``count`` images, evenly spread (``recording`` from :func:`~.experiments.run_transfer`); returns
     the Figure.
     """
     images, frames = recording["images"], recording["frames"]

@@ -1,4 +1,4 @@
-"""Trained runs of notebook 03 and their lookup by settings (:mod:`.chapter3`).
+"""Trained runs of notebook 03 and their lookup by settings (:mod:`.experiments`).
 
 A *run* is one DQN training and its scores (:class:`Run`); the experiments train every row of
 a table (a dict of settings such as ``{"net": "LFNet", "reward": "face"}``) a few times, and

@@ -113,8 +113,8 @@ def claims(
     Parameters
     ----------
     runs_3_4, rows_3_5, runs_3_1, runs_3_5f : pandas.DataFrame
-        The tables of :func:`~.chapter3.run_table_3_4`, :func:`~.chapter3.run_table_3_5`,
-        :func:`~.chapter3.run_study` (``"window"``) and :func:`~.chapter3.run_figure_3_5`.
+        The tables of :func:`~.experiments.run_table_3_4`, :func:`~.experiments.run_table_3_5`,
+        :func:`~.experiments.run_study` (``"window"``) and :func:`~.experiments.run_figure_3_5`.
     nets : sequence of str
         The networks set against the handcrafted policies (Table 3.5).
 
@@ -162,7 +162,7 @@ def nao_claims(rows_nao: pd.DataFrame) -> list[Claim]:
     Parameters
     ----------
     rows_nao : pandas.DataFrame
-        :func:`~.chapter3.run_transfer`'s table; its policies other than the handcrafted ones are
+        :func:`~.experiments.run_transfer`'s table; its policies other than the handcrafted ones are
         the agents.
 
     Returns

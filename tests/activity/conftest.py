@@ -100,7 +100,7 @@ def _scene(sequence, frame, activity, pose):
 
 @pytest.fixture
 def fake_run():
-    """A stand-in for :class:`~hri_workbench.activity.chapter2.Chapter2Run` of known numbers.
+    """A stand-in for :class:`~hri_workbench.activity.experiments.Chapter2Run` of known numbers.
 
     Datasets A and B; A's test set has 4 frames of two videos (A000: 2 then 3 persons; A001: 3
     persons twice); per-variant accuracies (A: single 40, static pairwise 45, full 50; B: single

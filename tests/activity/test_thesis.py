@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from hri_workbench import reports
-from hri_workbench.activity import chapter2, thesis
+from hri_workbench.activity import experiments, thesis
 from hri_workbench.activity.model import VARIANTS
 
 
@@ -15,7 +15,7 @@ def test_table_2_1_is_the_thesiss():
     assert list(table.columns) == ["A", "A'", "B"] and set(table.index) == set(VARIANTS)
     assert table.loc["full", "A"] == 74.5 and table.loc["temporal_smoothing", "B"] == 80.2
     assert np.isnan(table.loc["no_regularisation", "B"])
-    assert chapter2.THESIS_TABLE_2_1 is table  # still importable where it was
+    assert experiments.THESIS_TABLE_2_1 is table  # still importable where it was
 
 
 def test_claims_give_this_runs_gains_beside_the_thesiss(fake_run):

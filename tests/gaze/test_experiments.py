@@ -1,4 +1,4 @@
-"""The chapter-3 experiment wiring (hri_workbench.gaze.chapter3)."""
+"""The chapter-3 experiment wiring (hri_workbench.gaze.experiments)."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import pandas as pd
 import pytest
 
 import hri_workbench as hw
-from hri_workbench.gaze import chapter3 as c3
+from hri_workbench.gaze import experiments as c3
 from hri_workbench.gaze.evaluation import evaluate
 from hri_workbench.gaze.nao.env import NaoGazeEnv
 from hri_workbench.gaze.policies import HANDCRAFTED

@@ -1,4 +1,4 @@
-"""The chapter-2 experiment wiring (hri_workbench.activity.chapter2)."""
+"""The chapter-2 experiment wiring (hri_workbench.activity.experiments)."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ import pandas as pd
 import pytest
 
 import hri_workbench as hw
-from hri_workbench.activity import chapter2 as c2
+from hri_workbench.activity import experiments as c2
 from hri_workbench.activity.model import VARIANTS
 
 
