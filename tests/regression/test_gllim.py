@@ -346,13 +346,13 @@ def test_nan_and_inf_name_the_array_and_the_row():
     ("params", "message"),
     [
         (dict(n_components=21), r"n_components=21 is larger than the number of samples \(20\)"),
-        (dict(n_components=0), r"n_components must be a positive integer"),
+        (dict(n_components=0), r"n_components must be an integer in \[1, inf\), got 0"),
         (dict(covariance_type="spherical"), r"covariance_type must be one of"),
         (dict(init="random"), r"init must be one of"),
         (dict(init=np.ones((20, 3))), r"init must have shape .* \(20, 2\)"),
         (dict(init=-np.ones((20, 2))), r"non-negative"),
-        (dict(max_iter=0), r"max_iter must be a positive integer"),
-        (dict(reg_covar=-1.0), r"reg_covar must be a non-negative number"),
+        (dict(max_iter=0), r"max_iter must be an integer in \[1, inf\), got 0"),
+        (dict(reg_covar=-1.0), r"reg_covar must be a real number in \[0, inf\), got -1.0"),
     ],
 )
 def test_bad_parameters_are_refused_at_fit(params, message):
@@ -364,9 +364,10 @@ def test_bad_parameters_are_refused_at_fit(params, message):
 
 def test_predict_checks_the_number_of_features(fitted):
     model, X, y = fitted
-    with pytest.raises(ValueError, match="X has 7 features, but GLLiM was fitted with 12"):
+    # scikit-learn's wording (validate_data), which its estimator checks expect
+    with pytest.raises(ValueError, match="X has 7 features, but GLLiM is expecting 12 features"):
         model.predict(X[:, :7])
-    with pytest.raises(ValueError, match="X has 7 features, but GLLiM was fitted with 12"):
+    with pytest.raises(ValueError, match="X has 7 features, but GLLiM is expecting 12 features"):
         model.predict_components(X[:, :7])
     with pytest.raises(ValueError, match=r"X contains NaN or infinity \(first at row 0\)"):
         model.predict(np.full((2, 12), np.nan))
