@@ -1,5 +1,8 @@
 """DeepGUM's Gaussian-uniform mixture on regression residuals (thesis §5.3.1, eq. 5.1–5.7).
 
+One concept, the mixture's EM, in one module that is long mostly for this docstring: it records
+the safeguards that the thesis does not give, and what was measured about them.
+
 DeepGUM (chapter 5) puts a Gaussian-uniform mixture (GUM) on the errors of a ConvNet regressor:
 with residuals δ_n = y_n − φ(i_n; w) ∈ ℝᴰ, an inlier's residual is Gaussian and an outlier's is
 uniform (eq. 5.1)::
@@ -123,12 +126,15 @@ own independent mixture (π_j, 2-d diagonal Σ_j, γ_j) and its own r_nj.
 
 from __future__ import annotations
 
-import numbers
+from typing import NamedTuple
 
 import numpy as np
 from scipy.special import logsumexp
 from sklearn.base import BaseEstimator
 from sklearn.utils.validation import check_is_fitted
+
+from ..validation import check_choice, check_int, check_real
+from .arrays import float_array
 
 __all__ = ["GRANULARITIES", "GaussianUniformMixture"]
 
@@ -140,25 +146,21 @@ _MAX_ABS = 1e100  # larger residuals would overflow when squared
 
 
 def _check_residuals(residuals, name: str = "residuals", min_samples: int = 2) -> np.ndarray:
-    try:
-        arr = np.asarray(residuals)
-        if np.iscomplexobj(arr):
-            raise ValueError(f"{name} must be real, got complex values")
-        arr = arr.astype(np.float64, copy=False)
-    except (TypeError, ValueError) as exc:
-        if "complex" in str(exc):
-            raise
-        raise ValueError(f"{name} must be an array of numbers: {exc}") from exc
+    arr = float_array(residuals, name)
     if arr.ndim != 2:
         hint = " (use residuals.reshape(-1, 1) for one output)" if arr.ndim == 1 else ""
         raise ValueError(f"{name} must be 2-D (N, D), got ndim={arr.ndim}, shape {arr.shape}{hint}")
     if arr.shape[0] < min_samples:
         raise ValueError(
-            f"{name} must have at least {min_samples} sample(s), got shape {arr.shape} "
-            f"(N={arr.shape[0]})"
+            f"{name} must have at least {min_samples} sample(s), got {arr.shape[0]} sample(s): "
+            f"shape {arr.shape} (N={arr.shape[0]})"
         )
     if arr.shape[1] == 0:
-        raise ValueError(f"{name} must have at least one component, got shape {arr.shape} (D=0)")
+        # scikit-learn's wording first, which its estimator checks expect
+        raise ValueError(
+            f"Found {name} with 0 feature(s) (shape={arr.shape}) while a minimum of 1 is "
+            f"required: {name} must have at least one component (D=0)"
+        )
     finite = np.isfinite(arr)
     if not finite.all():
         n, d = np.argwhere(~finite)[0]
@@ -171,24 +173,33 @@ def _check_residuals(residuals, name: str = "residuals", min_samples: int = 2) -
     return arr
 
 
+class _Theta(NamedTuple):
+    """θ = {π, Σ, γ} of the M independent mixtures, in log space where it matters."""
+
+    log_pi: np.ndarray  # (M,) log π
+    log_1mpi: np.ndarray  # (M,) log(1 − π)
+    var: np.ndarray  # (M, q) the diagonal of Σ
+    log_gamma: np.ndarray  # (M,) log γ
+
+
 def _gauss_logpdf(X: np.ndarray, var: np.ndarray) -> np.ndarray:
-    """log N(x; 0, diag(var)) of X (N, M, q) for M independent mixtures, var (M, q) → (N, M)."""
+    """Log-densities log N(x; 0, diag(var)) of X (N, M, q) for M mixtures, var (M, q) → (N, M)."""
     return -0.5 * (np.sum(_LOG_2PI + np.log(var), axis=-1) + np.sum(X * X / var, axis=-1))
 
 
 def _log_gamma_from_var(var: np.ndarray) -> np.ndarray:
-    """log γ of eq. 5.4 from the outliers' variances (M, q): −Σ_d log(2 √(3 var_d))."""
+    """Log-density log γ of eq. 5.4 from the outliers' variances (M, q): −Σ_d log(2 √(3 var_d))."""
     return -np.sum(_LOG_2 + 0.5 * np.log(3.0 * var), axis=-1)
 
 
-def _e_step(X, log_pi, log_1mpi, var, log_gamma):
+def _e_step(X: np.ndarray, theta: _Theta):
     """Posteriors (eq. 5.2) in log space and the per-sample mean log-likelihood of each mixture.
 
     Returns log r (N, M), log(1 − r) (N, M) and ℓ (M,), the mean over n of
     log(π N(δ_n; 0, Σ) + (1 − π) γ) for each of the M mixtures.
     """
-    log_in = log_pi + _gauss_logpdf(X, var)  # (N, M)
-    log_out = np.broadcast_to(log_1mpi + log_gamma, log_in.shape)
+    log_in = theta.log_pi + _gauss_logpdf(X, theta.var)  # (N, M)
+    log_out = np.broadcast_to(theta.log_1mpi + theta.log_gamma, log_in.shape)
     log_norm = np.logaddexp(log_in, log_out)
     return log_in - log_norm, log_out - log_norm, log_norm.mean(axis=0)
 
@@ -293,31 +304,13 @@ class GaussianUniformMixture(BaseEstimator):
     # checks and layout
 
     def _check_params(self) -> None:
-        if self.granularity not in GRANULARITIES:
-            raise ValueError(
-                f"granularity must be one of {GRANULARITIES}, got {self.granularity!r}"
-            )
-        if (
-            not isinstance(self.max_iter, numbers.Integral)
-            or isinstance(self.max_iter, bool)
-            or self.max_iter < 1
-        ):
-            raise ValueError(f"max_iter must be an integer >= 1, got {self.max_iter!r}")
-        for name, value, ok, what in (
-            ("tol", self.tol, lambda v: v >= 0, ">= 0"),
-            ("reg_covar", self.reg_covar, lambda v: v > 0, "> 0"),
-            ("init_pi", self.init_pi, lambda v: 0 < v < 1, "in (0, 1)"),
-        ):
-            if not _is_real(value) or not np.isfinite(value) or not ok(value):
-                raise ValueError(f"{name} must be a finite number {what}, got {value!r}")
-        if self.fixed_gamma is not None and (
-            not _is_real(self.fixed_gamma)
-            or not np.isfinite(self.fixed_gamma)
-            or self.fixed_gamma <= 0
-        ):
-            raise ValueError(
-                f"fixed_gamma must be None or a finite density > 0, got {self.fixed_gamma!r}"
-            )
+        check_choice(self.granularity, "granularity", GRANULARITIES)
+        check_int(self.max_iter, "max_iter", low=1)
+        check_real(self.tol, "tol", low=0)
+        check_real(self.reg_covar, "reg_covar", low=0, low_open=True)
+        check_real(self.init_pi, "init_pi", low=0, high=1, low_open=True, high_open=True)
+        if self.fixed_gamma is not None:
+            check_real(self.fixed_gamma, "fixed_gamma", low=0, low_open=True)
         for name in ("cap_gamma", "bic_check"):
             if not isinstance(getattr(self, name), bool | np.bool_):
                 raise ValueError(f"{name} must be True or False, got {getattr(self, name)!r}")
@@ -366,54 +359,17 @@ class GaussianUniformMixture(BaseEstimator):
         self._check_params()
         R = _check_residuals(residuals)
         X = self._blocks(R)
-        N = X.shape[0]
-        reg = float(self.reg_covar)
-        min_mass = _MIN_MASS * N
-
-        # θ₀: π = init_pi, Σ and the uniform from the plain variance of the residuals
         X2 = X * X
-        var_all = X.var(axis=0) + reg  # (M, q)
-        var = var_all.copy()
-        log_pi = np.full(X.shape[1], np.log(self.init_pi))
-        log_1mpi = np.full(X.shape[1], np.log1p(-self.init_pi))
-        # log of the uniform's density over the residuals' bounding box, the cap of γ
-        log_gamma_max = -np.sum(np.log(np.maximum(np.ptp(X, axis=0), np.sqrt(reg))), axis=-1)
-        if not self.cap_gamma:
-            log_gamma_max = np.full_like(log_gamma_max, np.inf)
-        if self.fixed_gamma is None:
-            log_gamma = np.minimum(_log_gamma_from_var(var_all), log_gamma_max)
-        else:
-            log_gamma = np.full(X.shape[1], np.log(float(self.fixed_gamma)))
+        reg = float(self.reg_covar)
+        theta, log_gamma_max = self._initial_theta(X, reg)
 
-        log_r, log_s, ll = _e_step(X, log_pi, log_1mpi, var, log_gamma)
+        log_r, log_s, ll = _e_step(X, theta)
         prev = float(ll.sum())
         self.log_likelihood_ = []
         self.converged_ = False
-        log_N = np.log(N)
         for _ in range(self.max_iter):
-            # M-step. Masses in log space: log N_r and log(N − N_r), exact even when π ≈ 1.
-            log_Nr = logsumexp(log_r, axis=0)  # (M,)
-            log_Ns = logsumexp(log_s, axis=0)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                w_in = np.exp(log_r - log_Nr)  # r_n / N_r, (N, M)
-                w_out = np.exp(log_s - log_Ns)  # (1 − r_n) / (N − N_r)
-            has_in = np.exp(log_Nr) > min_mass
-            has_out = np.exp(log_Ns) > min_mass
-            # eq. 5.3 (divided by N_r, diagonal only)
-            new_var = np.einsum("nm,nmq->mq", np.where(has_in, w_in, 0.0), X2) + reg
-            var = np.where(has_in[:, None], new_var, var)
-            # eq. 5.4–5.6: the outliers' centred moments
-            if self.fixed_gamma is None:
-                w = np.where(has_out, w_out, 0.0)
-                c1 = np.einsum("nm,nmq->mq", w, X)
-                c2c = np.einsum("nm,nmq->mq", w, (X - c1) ** 2)  # C_d2 − C_d1², stably
-                new = np.minimum(_log_gamma_from_var(np.maximum(c2c, reg)), log_gamma_max)
-                log_gamma = np.where(has_out, new, log_gamma)
-            # eq. 5.7, π = N_r / N, with log(1 − π) = log((N − N_r) / N)
-            log_pi = np.minimum(log_Nr - log_N, 0.0)
-            log_1mpi = np.minimum(log_Ns - log_N, 0.0)
-
-            log_r, log_s, ll = _e_step(X, log_pi, log_1mpi, var, log_gamma)
+            theta = self._m_step(X, X2, log_r, log_s, theta, log_gamma_max)
+            log_r, log_s, ll = _e_step(X, theta)
             cur = float(ll.sum())
             self.log_likelihood_.append(cur)
             if abs(cur - prev) <= self.tol * max(abs(prev), 1.0):
@@ -423,21 +379,95 @@ class GaussianUniformMixture(BaseEstimator):
 
         self.n_iter_ = len(self.log_likelihood_)
         self.n_features_in_ = R.shape[1]
-        # No outliers? BIC between the GUM and the plain Gaussian N(0, Σ₀) of each mixture
         detected = np.ones(X.shape[1], dtype=bool)
         if self.bic_check:
-            var0 = X2.mean(axis=0) + reg  # the maximum-likelihood zero-mean diagonal Gaussian
-            ll0 = _gauss_logpdf(X, var0).mean(axis=0)
-            n_extra = 2 if self.fixed_gamma is None else 1  # π and γ, or π alone
-            detected = N * (ll - ll0) > 0.5 * n_extra * log_N
-            if not detected.all():
-                var = np.where(detected[:, None], var, var0)
-                log_pi = np.where(detected, log_pi, 0.0)
-                log_1mpi = np.where(detected, log_1mpi, -np.inf)
-                log_r, _, _ = _e_step(X, log_pi, log_1mpi, var, log_gamma)
-        self._log_pi, self._log_1mpi, self._var, self._log_gamma = log_pi, log_1mpi, var, log_gamma
+            theta, log_r, detected = self._bic_check(X, X2, ll, theta, log_r)
+        self._store(theta, log_r, detected)
+        return self
+
+    def _initial_theta(self, X: np.ndarray, reg: float) -> tuple[_Theta, np.ndarray]:
+        """θ₀ and the cap of log γ.
+
+        θ₀ has π = init_pi, and Σ and the uniform from the plain variance of the residuals; the
+        cap is the log-density of the uniform over the residuals' bounding box.
+        """
+        M = X.shape[1]
+        var_all = X.var(axis=0) + reg  # (M, q)
+        log_gamma_max = -np.sum(np.log(np.maximum(np.ptp(X, axis=0), np.sqrt(reg))), axis=-1)
+        if not self.cap_gamma:
+            log_gamma_max = np.full_like(log_gamma_max, np.inf)
+        if self.fixed_gamma is None:
+            log_gamma = np.minimum(_log_gamma_from_var(var_all), log_gamma_max)
+        else:
+            log_gamma = np.full(M, np.log(float(self.fixed_gamma)))
+        theta = _Theta(
+            log_pi=np.full(M, np.log(self.init_pi)),
+            log_1mpi=np.full(M, np.log1p(-self.init_pi)),
+            var=var_all.copy(),
+            log_gamma=log_gamma,
+        )
+        return theta, log_gamma_max
+
+    def _m_step(self, X, X2, log_r, log_s, theta: _Theta, log_gamma_max) -> _Theta:
+        """Σ (eq. 5.3), γ (eq. 5.4–5.6) and π (eq. 5.7) from the posteriors.
+
+        Masses in log space: log N_r and log(N − N_r), exact even when π ≈ 1. A mass below
+        :data:`_MIN_MASS` · N keeps the previous Σ (no inliers) or γ (no outliers).
+        """
+        N = X.shape[0]
+        reg = float(self.reg_covar)
+        min_mass = _MIN_MASS * N
+        log_N = np.log(N)
+        log_Nr = logsumexp(log_r, axis=0)  # (M,)
+        log_Ns = logsumexp(log_s, axis=0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            w_in = np.exp(log_r - log_Nr)  # r_n / N_r, (N, M)
+            w_out = np.exp(log_s - log_Ns)  # (1 − r_n) / (N − N_r)
+        has_in = np.exp(log_Nr) > min_mass
+        has_out = np.exp(log_Ns) > min_mass
+        # eq. 5.3 (divided by N_r, diagonal only)
+        new_var = np.einsum("nm,nmq->mq", np.where(has_in, w_in, 0.0), X2) + reg
+        var = np.where(has_in[:, None], new_var, theta.var)
+        # eq. 5.4–5.6: the outliers' centred moments
+        log_gamma = theta.log_gamma
+        if self.fixed_gamma is None:
+            w = np.where(has_out, w_out, 0.0)
+            c1 = np.einsum("nm,nmq->mq", w, X)
+            c2c = np.einsum("nm,nmq->mq", w, (X - c1) ** 2)  # C_d2 − C_d1², stably
+            new = np.minimum(_log_gamma_from_var(np.maximum(c2c, reg)), log_gamma_max)
+            log_gamma = np.where(has_out, new, log_gamma)
+        # eq. 5.7, π = N_r / N, with log(1 − π) = log((N − N_r) / N)
+        log_pi = np.minimum(log_Nr - log_N, 0.0)
+        log_1mpi = np.minimum(log_Ns - log_N, 0.0)
+        return _Theta(log_pi, log_1mpi, var, log_gamma)
+
+    def _bic_check(self, X, X2, ll, theta: _Theta, log_r):
+        """No outliers? BIC between the GUM and the plain Gaussian N(0, Σ₀) of each mixture.
+
+        Returns θ, log r and which mixtures keep their outliers; the others become "no
+        outliers" (π = 1, Σ = Σ₀, r = 1) — module docstring, "Safeguards".
+        """
+        N = X.shape[0]
+        var0 = X2.mean(axis=0) + float(self.reg_covar)  # the ML zero-mean diagonal Gaussian
+        ll0 = _gauss_logpdf(X, var0).mean(axis=0)
+        n_extra = 2 if self.fixed_gamma is None else 1  # π and γ, or π alone
+        detected = N * (ll - ll0) > 0.5 * n_extra * np.log(N)
+        if not detected.all():
+            theta = _Theta(
+                log_pi=np.where(detected, theta.log_pi, 0.0),
+                log_1mpi=np.where(detected, theta.log_1mpi, -np.inf),
+                var=np.where(detected[:, None], theta.var, var0),
+                log_gamma=theta.log_gamma,
+            )
+            log_r, _, _ = _e_step(X, theta)
+        return theta, log_r, detected
+
+    def _store(self, theta: _Theta, log_r: np.ndarray, detected: np.ndarray) -> None:
+        """The fitted attributes, in the public shapes of the granularity."""
+        self._log_pi, self._log_1mpi, self._var, self._log_gamma = theta
         self.responsibilities_ = self._squeeze(np.exp(log_r))
-        pi, gamma = np.exp(log_pi), np.exp(log_gamma)
+        var = theta.var
+        pi, gamma = np.exp(theta.log_pi), np.exp(theta.log_gamma)
         if self.fixed_gamma is not None:  # exactly the given density, not exp(log(γ))
             gamma = np.full_like(gamma, float(self.fixed_gamma))
         if self.granularity == "image":
@@ -449,7 +479,6 @@ class GaussianUniformMixture(BaseEstimator):
         else:
             self.pi_, self.gamma_, self.covariance_ = pi, gamma, var[:, 0].copy()
             self.outliers_detected_ = detected
-        return self
 
     # ----------------------------------------------------------------------------------------
     # use of the fitted model
@@ -475,9 +504,8 @@ class GaussianUniformMixture(BaseEstimator):
                 f"residuals have D={R.shape[1]} components (shape {R.shape}), but the mixture "
                 f"was fitted on D={self.n_features_in_}"
             )
-        log_r, _, _ = _e_step(
-            self._blocks(R), self._log_pi, self._log_1mpi, self._var, self._log_gamma
-        )
+        theta = _Theta(self._log_pi, self._log_1mpi, self._var, self._log_gamma)
+        log_r, _, _ = _e_step(self._blocks(R), theta)
         return self._squeeze(np.exp(log_r))
 
     def sample_weights(self, responsibilities=None) -> np.ndarray:
@@ -527,10 +555,5 @@ class GaussianUniformMixture(BaseEstimator):
         mask : ndarray of bool, shaped like ``responsibilities_``
         """
         check_is_fitted(self, "responsibilities_")
-        if not _is_real(threshold) or not 0.0 <= threshold <= 1.0:
-            raise ValueError(f"threshold must be a number in [0, 1], got {threshold!r}")
+        check_real(threshold, "threshold", low=0, high=1)
         return self.responsibilities_ < threshold
-
-
-def _is_real(v) -> bool:
-    return isinstance(v, numbers.Real) and not isinstance(v, bool)
