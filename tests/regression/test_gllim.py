@@ -10,6 +10,7 @@ from scipy.stats import multivariate_normal
 from sklearn.base import clone
 from sklearn.exceptions import NotFittedError
 from sklearn.linear_model import LinearRegression
+from sklearn.utils.estimator_checks import parametrize_with_checks
 
 from hri_workbench.regression.gllim import GLLiM, GLLiMWarning
 
@@ -526,3 +527,12 @@ def test_joint_log_density_and_m_step_equal_the_direct_formulas(covariance_type)
         else:
             expected = (R * w[:, None]).T @ R / w.sum() + g.reg_covar * np.eye(6)
         np.testing.assert_allclose(g.sigma_[k], expected, rtol=1e-6, atol=1e-9)
+
+
+# --------------------------------------------------------------------------------- estimator checks
+
+
+@parametrize_with_checks([GLLiM(), GLLiM(covariance_type="full", shared_covariance=True)])
+def test_scikit_learn_estimator_checks(estimator, check):
+    # every check applies (GLLiM is a multi-output regressor on dense float input) and passes
+    check(estimator)

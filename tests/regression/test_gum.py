@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from sklearn.base import clone
 from sklearn.exceptions import NotFittedError
+from sklearn.utils.estimator_checks import parametrize_with_checks
 
 from hri_workbench.regression.gum import GaussianUniformMixture
 
@@ -363,3 +364,11 @@ def test_the_estimator_is_importable_from_the_regression_package():
     import hri_workbench as hw
 
     assert hw.regression.GaussianUniformMixture is GaussianUniformMixture  # DESIGN §5
+
+
+@parametrize_with_checks(
+    [GaussianUniformMixture(), GaussianUniformMixture(granularity="component")]
+)
+def test_scikit_learn_estimator_checks(estimator, check):
+    # every check applies (an unsupervised estimator of dense residuals, y ignored) and passes
+    check(estimator)
