@@ -162,19 +162,19 @@ def test_fit_predict_history_and_frozen_e_step(heads):
 def test_network_step_gets_the_eq_4_9_targets_and_normalised_weights(heads, monkeypatch):
     X, y, _, _ = heads
     seen = {}
-    real_fit = deep_ir.fit
+    real_fit = deep_ir.algorithm.fit
 
     def spy(net, train, val, config, sample_weights=None):
         seen.update(targets=train[1], weights=sample_weights, val=val, config=config)
         return real_fit(net, train, val, config, sample_weights=sample_weights)
 
-    monkeypatch.setattr(deep_ir, "fit", spy)
+    monkeypatch.setattr(deep_ir.algorithm, "fit", spy)  # the loop of Algorithm 1 calls these
 
     def spy_targets(*args):
         seen["args"] = args
         return network_targets(*args)
 
-    monkeypatch.setattr(deep_ir, "network_targets", spy_targets)
+    monkeypatch.setattr(deep_ir.algorithm, "network_targets", spy_targets)
     reg = DeepInverseRegressor(TINY, tiny_config(max_outer=1, frozen_e_steps=1))
     reg.fit(X, y)
     y_std, mu, A, b, lam = seen["args"]

@@ -1,0 +1,278 @@
+"""Algorithm 1 of the thesis, deep inverse regression by EM, in the practical order of §4.5.
+
+Order of the steps (§4.5, "In practice, we do not exactly iterate between E and M steps")
+-----------------------------------------------------------------------------------------
+Each outer iteration runs E, M-GMM and M-mapping *to convergence* with the network frozen, then
+one M-network step of a few epochs. During the first ``frozen_e_steps`` outer iterations the
+E-step is frozen: the posteriors stay at μ⁽⁰⁾, the K-means + GMM clustering of the targets
+(end of §4.4). See :func:`fit_deep_ir` for the loop, line by line.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import math
+import time
+
+import numpy as np
+import pandas as pd
+from tqdm.auto import tqdm
+
+from ...profiles import seed_everything
+from ..backbones import BackboneConfig, build_backbone
+from ..gllim import GLLiM
+from ..pretraining import load_pretrained
+from ..training import PrefixFeatures, TrainConfig, fit, prefix_features
+from .config import DeepIRConfig
+from .network import DeepIRNet, features
+from .network_step import network_targets, precisions
+
+__all__ = ["HISTORY_COLUMNS", "fit_deep_ir"]
+
+#: Columns of :attr:`~.estimator.DeepInverseRegressor.history_`, one row per outer iteration.
+HISTORY_COLUMNS = (
+    "iteration",
+    "e_step_frozen",
+    "gllim_iterations",
+    "log_likelihood",
+    "net_loss",
+    "train_mae",
+    "val_mae",
+    "seconds",
+)
+
+
+def fit_deep_ir(
+    backbone: BackboneConfig,
+    config: DeepIRConfig,
+    images: np.ndarray,
+    y: np.ndarray,
+    val_images: np.ndarray | None = None,
+    val_y: np.ndarray | None = None,
+    *,
+    unstandardize=lambda z: z,
+    pretrained: dict | None = None,
+) -> dict:
+    """Algorithm 1 in the practical order of §4.5; returns the fitted attributes as a dict.
+
+    Row t of the history is: M-network step t (none for t = 0), using the posteriors μ of row
+    t − 1's θ-step (eq. 4.9); then the features x_n = φ(i_n) are recomputed and the θ-step runs
+    on them — E, M-GMM and M-mapping to convergence (``em_iterations``, ``em_tol``), or, while
+    the E-step is frozen (rows 0 … frozen_e_steps − 1, i.e. for the first ``frozen_e_steps``
+    network steps), only the M-steps from μ⁽⁰⁾ (GLLiM with ``init=μ⁽⁰⁾, max_iter=1``) with μ⁽⁰⁾
+    kept as the posteriors; then the validation MAE of that GLLiM on φ(validation images). The
+    θ-step of row t is thus both the model evaluated in row t and the E/M step of outer
+    iteration t + 1. Full EM warm-starts from the previous θ-step's E-step posteriors.
+
+    Parameters
+    ----------
+    y, val_y : ndarray (N, L)
+        Training targets already standardised, validation targets in their own units
+        (``unstandardize`` maps GLLiM predictions back to them).
+
+    Returns
+    -------
+    dict
+        ``net_``, ``gllim_``, ``pca_``, ``initial_posteriors_``, ``posteriors_``,
+        ``history_``, ``best_iteration_``, ``stopped_early_`` (see
+        :class:`~.estimator.DeepInverseRegressor`).
+    """
+    y_raw = unstandardize(y)
+
+    def mae(model: GLLiM, x: np.ndarray, target: np.ndarray) -> float:
+        return float(np.mean(np.abs(unstandardize(model.predict(x)) - target)))
+
+    # a. the network: pretrained trunk, then the PCA-initialised projection and BN; the frozen
+    # blocks' outputs once for all the M-network steps and feature extractions
+    net = _initial_network(backbone, config, len(images), pretrained)
+    train_in, val_in = _frozen_prefix_outputs(net, config, images, val_images)
+    pca = net.init_projection(_pca_images(config, images, train_in, net.out_dim))
+    # b. μ⁽⁰⁾: K-means then a GMM on the (standardised) targets (end of §4.4)
+    theta_step = _ThetaStep(config, y)
+
+    rows, posteriors_used = [], []
+    best = _Best()
+    bar = tqdm(total=config.max_outer + 1, desc="outer iterations", disable=not config.progress)
+    model = mu = None
+    for t in range(config.max_outer + 1):
+        t0 = time.perf_counter()
+        # c. M-network step t: minimise eq. 4.9 as a weighted L2 on the targets t̄_n
+        net_loss = math.nan
+        if t > 0:
+            posteriors_used.append(mu)
+            net_loss = _network_step(net, train_in, y, mu, model, config.network, t)
+
+        # θ-step on the new features (the E/M steps of iteration t + 1), then evaluation
+        x = features(net, train_in)
+        frozen = t < config.frozen_e_steps and t < config.max_outer  # gives step t+1's μ
+        model, mu = theta_step(
+            x, frozen, theta_step.mu0 if model is None else model.responsibilities_
+        )
+        val_mae = math.nan if val_images is None else mae(model, features(net, val_in), val_y)
+        rows.append(
+            {
+                "iteration": t,
+                "e_step_frozen": frozen,
+                "gllim_iterations": int(model.n_iter_),
+                "log_likelihood": float(model.log_likelihood_[-1]),
+                "net_loss": net_loss,
+                "train_mae": mae(model, x, y_raw),
+                "val_mae": val_mae,
+                "seconds": time.perf_counter() - t0,
+            }
+        )
+        bar.update(1)
+        bar.set_postfix(val_mae=f"{val_mae:.4g}", loss=f"{net_loss:.4g}")
+
+        # d. keep the best network + GLLiM; stop after `patience` rows without improvement
+        best.update(t, val_mae, model, net, always=val_images is None)
+        if best.bad_rows >= config.patience:
+            best.stopped_early = t < config.max_outer
+            break
+    bar.close()
+
+    net.load_state_dict(best.state)
+    net.eval()
+    return {
+        "net_": net,
+        "gllim_": best.gllim,
+        "pca_": pca,
+        "initial_posteriors_": theta_step.mu0,
+        "posteriors_": posteriors_used,
+        "history_": pd.DataFrame(rows, columns=list(HISTORY_COLUMNS)),
+        "best_iteration_": int(best.row),
+        "stopped_early_": best.stopped_early,
+    }
+
+
+# --------------------------------------------------------------------------------------------
+# the steps of fit_deep_ir
+
+
+def _initial_network(
+    backbone: BackboneConfig, config: DeepIRConfig, n_images: int, pretrained: dict | None
+) -> DeepIRNet:
+    """φ before any training: the (pretrained) trunk, seeded, with the projection and BN."""
+    seed_everything(config.seed)
+    trunk = build_backbone(backbone)
+    if pretrained is not None:
+        load_pretrained(trunk, pretrained)
+    net = DeepIRNet(trunk, proj_dim=config.proj_dim)
+    if n_images < net.out_dim:
+        raise ValueError(
+            f"the PCA initialisation needs at least proj_dim = {net.out_dim} training images, "
+            f"got {n_images}; lower proj_dim"
+        )
+    return net
+
+
+def _frozen_prefix_outputs(net: DeepIRNet, config: DeepIRConfig, images, val_images):
+    """The training and validation inputs of φ: the frozen blocks' outputs, or the images.
+
+    The outputs when they fit in ``config.network.prefix_cache_mb``
+    (:func:`~..training.prefix_features`: same results, a fraction of the FLOPs).
+    """
+    budget = config.network.prefix_cache_mb * 2**20
+    cached = prefix_features(net, images, max_bytes=budget) if budget > 0 else None
+    if cached is None:
+        return images, val_images
+    val_cached = None
+    if val_images is not None:
+        val_cached = prefix_features(net, val_images, max_bytes=budget - cached.nbytes)
+    return cached, val_images if val_cached is None else val_cached
+
+
+def _pca_images(config: DeepIRConfig, images, train_in, out_dim: int):
+    """The inputs the PCA is fitted on: all, or a random subset of ``pca_max_images``."""
+    if config.pca_max_images is None or config.pca_max_images >= len(images):
+        return train_in
+    if config.pca_max_images < out_dim:
+        raise ValueError(
+            f"pca_max_images = {config.pca_max_images} is smaller than proj_dim = {out_dim}"
+        )
+    rng = np.random.default_rng(config.seed)
+    subset = np.sort(rng.choice(len(images), config.pca_max_images, False))
+    if isinstance(train_in, PrefixFeatures):
+        return PrefixFeatures(train_in.features[subset])
+    return images[subset]
+
+
+class _ThetaStep:
+    """The θ-step: E, M-GMM and M-mapping on fixed features, by :class:`~..gllim.GLLiM`.
+
+    Attributes
+    ----------
+    mu0 : ndarray (N, K)
+        μ⁽⁰⁾, the K-means + GMM posteriors of the targets (end of §4.4).
+    """
+
+    def __init__(self, config: DeepIRConfig, y: np.ndarray) -> None:
+        self.config, self.y = config, y
+        self.mu0 = self._gllim().initial_responsibilities(y)
+
+    def _gllim(self, **kw) -> GLLiM:
+        return GLLiM(
+            n_components=kw.pop("n_components", self.config.n_components),
+            covariance_type=self.config.covariance_type,
+            reg_covar=self.config.reg_covar,
+            random_state=self.config.seed,
+            **kw,
+        )
+
+    def __call__(self, x: np.ndarray, frozen: bool, warm: np.ndarray) -> tuple[GLLiM, np.ndarray]:
+        """The GLLiM on features ``x`` and the posteriors the next M-network step uses.
+
+        Frozen E-step: the M-steps from μ⁽⁰⁾ only (one iteration), μ⁽⁰⁾ kept as the posteriors
+        (without the components the GLLiM removed); otherwise EM to convergence, warm-started
+        from the posteriors ``warm``.
+        """
+        if frozen:
+            model = self._gllim(init=self.mu0, max_iter=1).fit(x, self.y)
+            removed = set(model.removed_components_)
+            kept = [k for k in range(self.config.n_components) if k not in removed]
+            return model, self.mu0[:, kept]
+        model = self._gllim(
+            n_components=warm.shape[1],
+            init=warm,
+            max_iter=self.config.em_iterations,
+            tol=self.config.em_tol,
+        ).fit(x, self.y)
+        return model, model.responsibilities_
+
+
+def _network_step(
+    net: DeepIRNet, train_in, y, mu, gllim: GLLiM, step_config: TrainConfig, t: int
+) -> float:
+    """M-network step ``t``: eq. 4.9 as the weighted L2 on the targets t̄_n.
+
+    The weights are divided by their mean and the step's seed is offset by ``t``, so that every
+    step shuffles differently. Returns the last epoch's training loss.
+    """
+    targets, weights = network_targets(y, mu, gllim.A_, gllim.b_, precisions(gllim))
+    step = dataclasses.replace(step_config, seed=(step_config.seed + t) % 2**32)
+    hist = fit(
+        net,
+        (train_in, targets.astype(np.float32)),
+        None,
+        step,
+        sample_weights=(weights / weights.mean()).astype(np.float32),
+    )
+    return float(hist.epochs[-1]["train_loss"])
+
+
+class _Best:
+    """The outer iteration kept so far (lowest validation MAE) and the patience count."""
+
+    def __init__(self) -> None:
+        self.mae, self.row, self.state, self.gllim = math.inf, 0, None, None
+        self.bad_rows, self.stopped_early = 0, False
+
+    def update(self, row: int, mae: float, gllim: GLLiM, net: DeepIRNet, *, always: bool) -> None:
+        """Keep row ``row`` if its MAE is the lowest (or ``always``, without validation)."""
+        if always or mae < self.mae:
+            self.mae, self.row, self.gllim = mae, row, gllim
+            self.state = copy.deepcopy(net.state_dict())
+            self.bad_rows = 0
+        else:
+            self.bad_rows += 1

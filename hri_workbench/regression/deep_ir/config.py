@@ -1,0 +1,106 @@
+"""The settings of deep inverse regression, :class:`DeepIRConfig`; the defaults are the thesis's."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from ...validation import check_choice, check_int, check_real
+from ..training import TrainConfig
+
+__all__ = ["DeepIRConfig"]
+
+
+def _default_network_config() -> TrainConfig:
+    # The authors' public implementation (thesis ch. 4, footnote 1) runs 3 epochs per M-network
+    # step; Adam with the common baselines' lr 10⁻⁴ and mini-batches of 128 (§5.4). No mirroring:
+    # the feature-space targets t̄_n have no mirror rule.
+    return TrainConfig(optimizer="adam", lr=1e-4, batch_size=128, max_epochs=3, progress=False)
+
+
+@dataclass(frozen=True)
+class DeepIRConfig:
+    """Settings of deep inverse regression (:func:`~.algorithm.fit_deep_ir`), the thesis's.
+
+    Attributes
+    ----------
+    n_components : int
+        K, the number of affine regressions; 2, the best on Biwi (Tables 4.1 and 4.2).
+    covariance_type : {"iso", "diag"}
+        Form of Σ_k, in the GLLiM *and* in the M-network loss: "iso" (Σ_k = λ_k⁻¹ I) is the
+        assumption under which eq. 4.8 becomes eq. 4.9, and is used throughout so that the
+        θ-steps and the network step optimise the same likelihood. "diag" (§4.3's model) gives
+        eq. 4.8 with per-coordinate precisions, i.e. per-component weights (see the module
+        docstring).
+    proj_dim : int
+        Size of the PCA-initialised linear layer before the batch normaliser, 512 (§4.5). When
+        the trunk's features are smaller, ``min(proj_dim, feature_dim)`` is used.
+    em_iterations : int
+        The most E/M-GMM/M-mapping iterations of one θ-step ("when convergence has been
+        reached", §4.5); 100, as the authors' implementation (``MAX_ITER_EM``).
+    em_tol : float
+        Convergence threshold ε of Algorithm 1 on the relative change of the per-sample
+        log-likelihood (:class:`~..gllim.GLLiM`'s ``tol``).
+    frozen_e_steps : int
+        Number of first outer iterations whose M-network step uses the posteriors μ⁽⁰⁾ of the
+        K-means + GMM clustering of the targets (the frozen E-step, end of §4.4: "a few
+        iterations"; the thesis gives no number): 2. 0 never freezes.
+    max_outer : int
+        The most outer iterations (θ-step to convergence + one M-network step); 12, as the
+        authors' implementation (``ITER``). 0 trains no network: Table 4.1's VGG-IR (CNN-IR).
+    patience : int
+        Stop when the validation MAE has not improved for this many outer iterations (not in the
+        thesis, which runs a fixed number): 3.
+    network : TrainConfig
+        The optimisation of one M-network step (a few epochs, no inner validation); default
+        Adam, lr 10⁻⁴, mini-batch 128, 3 epochs. Its seed is offset by the outer iteration, so
+        that every step shuffles differently. ``mirror`` must be False.
+    reg_covar : float
+        Added to the diagonals of Γ_k and Σ_k (:class:`~..gllim.GLLiM`).
+    pca_max_images : int or None
+        Fit the initial PCA on at most this many training images (a random subset); ``None``:
+        all of them.
+    seed : int
+        Seeds the network's initialisation, the K-means + GMM initialisation and the PCA subset.
+    progress : bool
+        A progress bar over the outer iterations.
+    """
+
+    n_components: int = 2  # Tables 4.1, 4.2: K = 2 is best on Biwi
+    covariance_type: str = "iso"  # eq. 4.9 assumes Σ_k = λ_k⁻¹ I
+    proj_dim: int = 512  # §4.5: "a fully connected layer of size 512"
+    em_iterations: int = 100  # θ-step "until convergence" (§4.5); authors' MAX_ITER_EM
+    em_tol: float = 1e-6
+    frozen_e_steps: int = 2  # §4.4: "a few iterations" with the E-step frozen
+    max_outer: int = 12  # authors' implementation: ITER = 12
+    patience: int = 3  # not in the thesis
+    network: TrainConfig = field(default_factory=_default_network_config)
+    reg_covar: float = 1e-6
+    pca_max_images: int | None = None
+    seed: int = 0
+    progress: bool = True
+
+    def __post_init__(self) -> None:
+        for name, minimum in (
+            ("n_components", 1),
+            ("proj_dim", 1),
+            ("em_iterations", 1),
+            ("frozen_e_steps", 0),
+            ("max_outer", 0),
+            ("patience", 1),
+            ("seed", 0),
+        ):
+            check_int(getattr(self, name), name, low=minimum)
+        if self.pca_max_images is not None:
+            check_int(self.pca_max_images, "pca_max_images", low=1)
+        check_choice(self.covariance_type, "covariance_type", ("iso", "diag"))
+        for name in ("em_tol", "reg_covar"):
+            check_real(getattr(self, name), name, low=0)
+        if not isinstance(self.network, TrainConfig):
+            raise ValueError(f"network must be a TrainConfig, got {type(self.network).__name__}")
+        if self.network.mirror:
+            raise ValueError(
+                "network.mirror must be False: the feature-space targets of the M-network step "
+                "have no mirror rule"
+            )
+        if not isinstance(self.progress, bool):
+            raise ValueError(f"progress must be True or False, got {self.progress!r}")
