@@ -21,9 +21,9 @@ The baselines of §5.4 ("Common Baselines"):
 * **L2**: the same network trained with the plain L2 loss (:class:`~.vanilla.DeepRegressor`'s
   loop), early-stopped on the validation MSE;
 * **Biweight** (Belagiannis et al. 2015, thesis ref. [9]): Tukey's biweight ρ_c on residuals
-  scaled by 1.4826 × MAD (:func:`tukey_biweight`, :func:`mad_scale`), c = 4.685, component by
-  component; the MAD is recomputed on the whole training set before every epoch ("computing MAD
-  after each epoch on the entire dataset is beneficial") and the first 3 epochs use L2 ("for the
+  scaled by 1.4826 × MAD (:mod:`.biweight`), c = 4.685, component by component; the MAD is
+  recomputed on the whole training set before every epoch ("computing MAD after each epoch on
+  the entire dataset is beneficial") and the first 3 epochs use L2 ("for the
   sake of fairness, in all our experiments we run 3 epochs with L2 loss before exploiting the
   robust regression scheme").
 
@@ -47,7 +47,9 @@ import numpy as np
 import pandas as pd
 import torch
 
-from .gum import GaussianUniformMixture
+from ..validation import check_choice, check_int, check_real
+from .biweight import BIWEIGHT_C, MAD_SCALE, biweight_outliers, mad_scale, tukey_biweight
+from .gum import GRANULARITIES, GaussianUniformMixture
 from .training import TrainConfig, fit, predict
 
 __all__ = [
@@ -64,47 +66,12 @@ __all__ = [
     "tukey_biweight",
 ]
 
-#: Tukey's tuning constant (95% efficiency under Gaussian noise), as [9].
-BIWEIGHT_C = 4.685
-#: 1.4826 × MAD estimates the standard deviation of Gaussian residuals, as [9].
-MAD_SCALE = 1.4826
 #: The three methods of chapter 5's comparisons.
 METHODS = ("L2", "Biweight", "DeepGUM")
 
 
 # --------------------------------------------------------------------------------------------
-# the biweight and the r-weighted L2 (Fig. 5.2)
-
-
-def tukey_biweight(u, c: float = BIWEIGHT_C):
-    """Tukey's biweight ρ_c(u) = c²/6 · (1 − (1 − (u/c)²)³) for |u| ≤ c, c²/6 beyond.
-
-    Works on numpy arrays and torch tensors (differentiable). Near 0 it equals u²/2 to second
-    order, so it is L2 up to the constant ½; beyond c it is flat (zero gradient: the sample is
-    ignored).
-    """
-    if torch.is_tensor(u):
-        inside = (1.0 - (u / c) ** 2).clamp(min=0.0)
-    else:
-        inside = np.clip(1.0 - (np.asarray(u, dtype=np.float64) / c) ** 2, 0.0, None)
-    return (c**2 / 6.0) * (1.0 - inside**3)
-
-
-def mad_scale(residuals) -> np.ndarray:
-    """1.4826 × the median absolute deviation of each component of ``residuals`` (N, D), as [9];
-    a component whose MAD is 0 gets scale 1 (no rescaling) rather than a division by zero."""
-    r = np.asarray(residuals, dtype=np.float64)
-    if r.ndim != 2 or len(r) == 0:
-        raise ValueError(f"residuals must have shape (N, D) with N > 0, got {r.shape}")
-    mad = np.median(np.abs(r - np.median(r, axis=0)), axis=0)
-    scale = MAD_SCALE * mad
-    return np.where(scale > 0, scale, 1.0)
-
-
-def biweight_outliers(residuals, scale, c: float = BIWEIGHT_C) -> np.ndarray:
-    """Components the biweight ignores, |δ / scale| > c (boolean, the shape of ``residuals``)."""
-    r = np.asarray(residuals, dtype=np.float64)
-    return np.abs(r / np.asarray(scale, dtype=np.float64)) > c
+# the r-weighted L2 and the biweight (Fig. 5.2)
 
 
 def loss_curves(
@@ -129,8 +96,12 @@ def loss_curves(
 
 
 def plot_loss_curves(curves: pd.DataFrame | None = None, ax=None):
-    """Draw :func:`loss_curves` as Fig. 5.2 (colours from blue, r = 1, to green, r = 2⁻⁸;
-    the biweight in black); returns the Axes."""
+    """Draw :func:`loss_curves` as Fig. 5.2; returns the Axes.
+
+    Colours go from blue (r = 1) to green (r = 2⁻⁸); the biweight is black.
+    """
+    # pyplot on first use only: it picks a backend and takes ~0.5 s to import, which training
+    # with this module should not pay
     import matplotlib.pyplot as plt
 
     curves = loss_curves() if curves is None else curves
@@ -194,24 +165,14 @@ class RobustConfig:
     gum_tol: float = 1e-6
 
     def __post_init__(self) -> None:
-        if self.method not in METHODS:
-            raise ValueError(f"method must be one of {list(METHODS)}, got {self.method!r}")
-        if self.granularity not in ("image", "landmark", "component"):
-            raise ValueError(
-                f"granularity must be 'image', 'landmark' or 'component', got {self.granularity!r}"
-            )
+        check_choice(self.method, "method", METHODS)
+        check_choice(self.granularity, "granularity", GRANULARITIES)
         if not isinstance(self.train, TrainConfig):
             raise ValueError(f"train must be a TrainConfig, got {type(self.train).__name__}")
-        for name in ("l2_epochs", "max_outer", "gum_max_iter"):
-            v = getattr(self, name)
-            if (
-                isinstance(v, bool)
-                or not isinstance(v, int)
-                or v < (0 if name == "l2_epochs" else 1)
-            ):
-                raise ValueError(f"{name} must be a positive integer, got {v!r}")
-        if not (isinstance(self.c, int | float) and self.c > 0):
-            raise ValueError(f"c must be a positive number, got {self.c!r}")
+        check_int(self.l2_epochs, "l2_epochs", low=0)
+        for name in ("max_outer", "gum_max_iter"):
+            check_int(getattr(self, name), name, low=1)
+        check_real(self.c, "c", low=0, low_open=True)
 
 
 @dataclass

@@ -20,12 +20,15 @@ from __future__ import annotations
 import dataclasses
 import json
 import time
+import warnings
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import torch
 import torch.nn.functional as F
+from tqdm.auto import tqdm
 
 from ..data.cache import cache_key
 from ..data.faces import RENDERER_VERSION, render_heads
@@ -128,41 +131,26 @@ def pretrain_classification(
         The architecture to pretrain (its ``output_dim``, ``batch_norm`` and ``finetune_from``
         do not matter here).
     config : PretrainConfig
+        The pretext task.
     image_size : int
         Side of the rendered images, the input size of the network.
+    progress : bool
+        Progress bars (rendering, epochs).
+    use_cache : bool
+        Read and write the cached weights (and rendered images).
 
     Returns
     -------
     PretrainResult
     """
-    from tqdm.auto import tqdm
-
     cfg = _trunk_config(backbone, config.n_identities, image_size)
-    trunk = {
-        k: v
-        for k, v in dataclasses.asdict(cfg).items()
-        if k not in ("output_dim", "batch_norm", "finetune_from")
-    }
-    key_params = {
-        "backbone": trunk,
-        "pretext": dataclasses.asdict(config),
-        "renderer": RENDERER_VERSION,
-        "torch": torch.__version__.split("+")[0],
-    }
+    key_params = _cache_key_params(cfg, config)
     path = cache_root() / "pretrained" / f"{cfg.arch}-{cache_key(key_params)}.pt"
     meta_path = path.with_suffix(".json")
-    if use_cache and path.exists() and meta_path.exists():
-        try:
-            state = torch.load(path, map_location="cpu", weights_only=True)
-            meta = json.loads(meta_path.read_text())
-            if meta.get("params") == json.loads(json.dumps(key_params)):
-                return PretrainResult(state, pd.DataFrame(meta["history"]), path)
-        except (OSError, RuntimeError, ValueError, KeyError) as exc:
-            import warnings
-
-            warnings.warn(
-                f"pretrained weights {path} cannot be used ({exc}); pretraining again", stacklevel=2
-            )
+    if use_cache:
+        cached = _load_cached(path, meta_path, key_params)
+        if cached is not None:
+            return cached
 
     data = render_heads(
         config.n_images,
@@ -191,52 +179,107 @@ def pretrain_classification(
     )
     for epoch in bar:
         start = time.perf_counter()
-        net.train()
         perm = train_idx[torch.randperm(len(train_idx), generator=gen).numpy()]
-        total, correct, loss_sum = 0, 0, 0.0
-        for s in range(0, len(perm) - 1, config.batch_size):
-            idx = perm[s : s + config.batch_size]
-            if len(idx) < 2:
-                continue
-            x, y = images_to_tensor(data.images[idx]), labels[idx]
-            flip = torch.rand(len(idx), generator=gen) < 0.5  # mirroring keeps the identity
-            x[flip] = x[flip].flip(-1)
-            logits = net(x)
-            loss = F.cross_entropy(logits, y)
-            optimizer.zero_grad()
-            loss.backward()
-            optimizer.step()
-            loss_sum += loss.item() * len(idx)
-            correct += int((logits.argmax(1) == y).sum())
-            total += len(idx)
-        net.eval()
-        with torch.no_grad():
-            val_correct = sum(
-                int(
-                    (
-                        net(images_to_tensor(data.images[val_idx[s : s + 256]])).argmax(1)
-                        == labels[val_idx[s : s + 256]]
-                    ).sum()
-                )
-                for s in range(0, len(val_idx), 256)
-            )
+        loss_sum, correct, total = _train_epoch(
+            net, optimizer, (data.images, labels), perm, config.batch_size, gen
+        )
         rows.append(
             {
                 "epoch": epoch,
                 "loss": loss_sum / max(total, 1),
                 "train_accuracy": correct / max(total, 1),
-                "val_accuracy": val_correct / len(val_idx),
+                "val_accuracy": _accuracy(net, data.images, labels, val_idx),
                 "seconds": time.perf_counter() - start,
             }
         )
         bar.set_postfix(loss=f"{rows[-1]['loss']:.3f}", acc=f"{rows[-1]['val_accuracy']:.2f}")
     state = _trunk_state(net)
-    history = pd.DataFrame(rows)
     if use_cache:
         write_atomic(path, lambda tmp: torch.save(state, tmp))
         meta = {"params": key_params, "history": rows}
         write_atomic(meta_path, lambda tmp: tmp.write_text(json.dumps(meta, indent=1)))
-    return PretrainResult(state, history, path)
+    return PretrainResult(state, pd.DataFrame(rows), path)
+
+
+def _cache_key_params(cfg: BackboneConfig, config: PretrainConfig) -> dict:
+    """What the cached weights depend on: the trunk's topology, the pretext, the versions."""
+    trunk = {
+        k: v
+        for k, v in dataclasses.asdict(cfg).items()
+        if k not in ("output_dim", "batch_norm", "finetune_from")
+    }
+    return {
+        "backbone": trunk,
+        "pretext": dataclasses.asdict(config),
+        "renderer": RENDERER_VERSION,
+        "torch": torch.__version__.split("+")[0],
+    }
+
+
+def _load_cached(path: Path, meta_path: Path, key_params: dict) -> PretrainResult | None:
+    """The cached pretraining of ``key_params``, or None (missing, stale or unreadable)."""
+    if not (path.exists() and meta_path.exists()):
+        return None
+    try:
+        state = torch.load(path, map_location="cpu", weights_only=True)
+        meta = json.loads(meta_path.read_text())
+        if meta.get("params") == json.loads(json.dumps(key_params)):
+            return PretrainResult(state, pd.DataFrame(meta["history"]), path)
+    except (OSError, RuntimeError, ValueError, KeyError) as exc:
+        warnings.warn(
+            f"pretrained weights {path} cannot be used ({exc}); pretraining again", stacklevel=3
+        )
+    return None
+
+
+def _train_epoch(
+    net: RegressionNet,
+    optimizer: torch.optim.Optimizer,
+    data: tuple[np.ndarray, torch.Tensor],
+    perm: np.ndarray,
+    batch_size: int,
+    gen: torch.Generator,
+) -> tuple[float, int, int]:
+    """One pass of Adam on the cross-entropy over the images ``perm``, mirrored at random.
+
+    Returns the summed loss, the correct predictions and the samples seen (a last mini-batch
+    of one image is skipped: BatchNorm needs two).
+    """
+    images, labels = data
+    net.train()
+    total, correct, loss_sum = 0, 0, 0.0
+    for s in range(0, len(perm) - 1, batch_size):
+        idx = perm[s : s + batch_size]
+        if len(idx) < 2:
+            continue
+        x, y = images_to_tensor(images[idx]), labels[idx]
+        flip = torch.rand(len(idx), generator=gen) < 0.5  # mirroring keeps the identity
+        x[flip] = x[flip].flip(-1)
+        logits = net(x)
+        loss = F.cross_entropy(logits, y)
+        optimizer.zero_grad()
+        loss.backward()
+        optimizer.step()
+        loss_sum += loss.item() * len(idx)
+        correct += int((logits.argmax(1) == y).sum())
+        total += len(idx)
+    return loss_sum, correct, total
+
+
+def _accuracy(net: RegressionNet, images: np.ndarray, labels: torch.Tensor, idx) -> float:
+    """Classification accuracy on the images ``idx``, in eval mode, by mini-batches of 256."""
+    net.eval()
+    with torch.no_grad():
+        correct = sum(
+            int(
+                (
+                    net(images_to_tensor(images[idx[s : s + 256]])).argmax(1)
+                    == labels[idx[s : s + 256]]
+                ).sum()
+            )
+            for s in range(0, len(idx), 256)
+        )
+    return correct / len(idx)
 
 
 def pretrained_backbone(
@@ -308,9 +351,9 @@ def build_pretrained(
     output_dim: int,
     seed: int | None = None,
 ) -> RegressionNet:
-    """A fresh network of ``backbone`` for ``input_size`` images and ``output_dim`` targets,
-    with the pretrained trunk ``state_dict`` loaded (:func:`load_pretrained`; None: none).
+    """A fresh network of ``backbone`` for ``input_size`` images and ``output_dim`` targets.
 
+    The pretrained trunk ``state_dict`` is loaded (:func:`load_pretrained`; None: none).
     ``seed`` (if given) seeds everything first, so that the layers the pretext task did not
     train (BN, REG) start alike.
     """

@@ -19,7 +19,14 @@ from sklearn.dummy import DummyRegressor
 from ..profiles import seed_everything
 from .backbones import BackboneConfig, build_backbone
 from .pretraining import load_pretrained
-from .training import TrainConfig, check_uint8_images, fit, predict, standardized_mirror
+from .training import (
+    TrainConfig,
+    check_uint8_images,
+    fit,
+    images_to_tensor,
+    predict,
+    standardized_mirror,
+)
 
 __all__ = ["DeepRegressor", "mean_pose_baseline"]
 
@@ -77,8 +84,11 @@ class DeepRegressor(RegressorMixin, BaseEstimator):
         self.mirror_targets = mirror_targets
 
     def fit(self, X, y, X_val=None, y_val=None, sample_weights=None):
-        """Train on images ``X`` (N, S, S, C) uint8 and targets ``y`` (N, D), early-stopping on
-        ``(X_val, y_val)`` when given."""
+        """Train on images ``X`` (N, S, S, C) uint8 and targets ``y`` (N, D).
+
+        Early-stops on ``(X_val, y_val)`` when given; ``sample_weights`` weight the L2 loss
+        (:func:`~.training.fit`).
+        """
         X = _check_images(X, "X")
         y = np.asarray(y, dtype=np.float32)
         if y.ndim != 2 or len(y) != len(X):
@@ -136,8 +146,6 @@ class DeepRegressor(RegressorMixin, BaseEstimator):
     def features(self, X) -> np.ndarray:
         """The representation entering BN and REG (N, feature_dim): ρ(·) of the thesis."""
         X = _check_images(X, "X")
-        from .training import images_to_tensor
-
         self.net_.eval()
         with torch.no_grad():
             return np.concatenate(
