@@ -45,14 +45,20 @@ fit under cProfile and prints the hottest functions. This is not part of the tes
 from __future__ import annotations
 
 import argparse
+import cProfile
 import os
+import pstats
 import subprocess
 import sys
 import tempfile
 import time
+import warnings
 from pathlib import Path
 
 import numpy as np
+
+# Only numpy at the top: this file also runs as the xllim worker (``--xllim-worker``) in xllim's
+# own venv, which has numpy and xllim only; the project's packages are imported where used.
 
 K, D, L = 10, 512, 3
 XLLIM_PYTHON = os.environ.get("XLLIM_PYTHON", "/tmp/xllim-venv/bin/python")
@@ -97,7 +103,7 @@ def errors(y_hat, y):
 
 
 def run_ours(X, y, X_test, iters, seed):
-    from hri_workbench.regression.gllim import GLLiM
+    from hri_workbench.regression.gllim import GLLiM  # not in the xllim venv (top of file)
 
     params = dict(n_components=K, covariance_type="iso", max_iter=iters, tol=0.0)
     t0 = time.perf_counter()
@@ -117,7 +123,7 @@ def run_ours(X, y, X_test, iters, seed):
 
 def gmr_predict(gmm, X_test, d):
     """E[y | x] of a joint full-covariance GMM on (x, y), x the first d coordinates."""
-    from scipy import linalg
+    from scipy import linalg  # not in the xllim venv (top of file)
     from scipy.special import logsumexp
 
     n, n_comp = len(X_test), len(gmm.weights_)
@@ -137,9 +143,7 @@ def gmr_predict(gmm, X_test, d):
 
 
 def run_sklearn_gmm(X, y, X_test, iters, seed):
-    import warnings
-
-    from sklearn.exceptions import ConvergenceWarning
+    from sklearn.exceptions import ConvergenceWarning  # not in the xllim venv (top of file)
     from sklearn.mixture import GaussianMixture
 
     gmm = GaussianMixture(
@@ -171,7 +175,7 @@ def run_sklearn_gmm(X, y, X_test, iters, seed):
 
 
 def run_xllim(X, y, X_test, iters, seed):
-    """xllim in its own venv (a subprocess running this file with --xllim-worker)."""
+    """Run xllim in its own venv (a subprocess running this file with --xllim-worker)."""
     if not Path(XLLIM_PYTHON).exists():
         print(
             f"[skip] xllim: no interpreter at {XLLIM_PYTHON}; create it with\n  {XLLIM_VENV_HELP}"
@@ -207,8 +211,8 @@ def run_xllim(X, y, X_test, iters, seed):
 
 
 def xllim_worker(src: str, dst: str) -> None:
-    """Runs under the xllim venv: only numpy and xllim are imported."""
-    import xllim
+    """Fit xllim on the data of ``src``, write its results to ``dst`` (in the xllim venv)."""
+    import xllim  # only in the xllim venv
 
     data = np.load(src)
     X, y, X_test = data["X"], data["y"], data["X_test"]
@@ -289,10 +293,7 @@ def forward_mean(X, pi, A, B, C, G, S):
 
 
 def profile_ours(X, y, iters, seed):
-    import cProfile
-    import pstats
-
-    from hri_workbench.regression.gllim import GLLiM
+    from hri_workbench.regression.gllim import GLLiM  # not in the xllim venv (top of file)
 
     params = dict(n_components=K, covariance_type="iso", max_iter=iters, tol=0.0)
     resp = GLLiM(random_state=seed, **params).initial_responsibilities(y)

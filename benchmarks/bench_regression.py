@@ -58,9 +58,11 @@ def train_rate(
 
 
 def fit_rate(arch: str, width: float, size: int, cache_mb: float, n: int = 1024) -> float:
-    """Images per second of whole ``fit`` calls (8 epochs, mirroring, batch 64): computing the
-    prefix once costs two forward passes (the images and their mirror images), so the gain grows
-    with the number of epochs."""
+    """Images per second of whole ``fit`` calls (8 epochs, mirroring, batch 64).
+
+    Computing the prefix once costs two forward passes (the images and their mirror images), so
+    the gain grows with the number of epochs.
+    """
     rng = np.random.default_rng(0)
     X = rng.integers(0, 256, (n, size, size, 3), dtype=np.uint8)
     y = rng.normal(size=(n, 3)).astype(np.float32)
