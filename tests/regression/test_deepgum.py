@@ -6,33 +6,12 @@ import numpy as np
 import pytest
 import torch
 
+from hri_workbench.data.faces import mirror_landmarks
 from hri_workbench.regression import deepgum as dg
 from hri_workbench.regression.backbones import BackboneConfig, build_backbone
-from hri_workbench.regression.training import TrainConfig, prefix_features
+from hri_workbench.regression.metrics import outlier_precision_recall
+from hri_workbench.regression.training import TrainConfig, predict, prefix_features
 from hri_workbench.robust import experiments as c5
-
-
-def test_biweight_is_l2_near_zero_and_flat_beyond_c():
-    u = np.linspace(-0.05, 0.05, 11)
-    np.testing.assert_allclose(dg.tukey_biweight(u), u**2 / 2, rtol=1e-3, atol=1e-12)
-    far = np.array([dg.BIWEIGHT_C, 5.0, 50.0, -1e3])
-    np.testing.assert_allclose(dg.tukey_biweight(far), dg.BIWEIGHT_C**2 / 6)
-    # the torch version agrees and its gradient vanishes beyond c
-    t = torch.tensor([0.5, 2.0, 6.0, -9.0], requires_grad=True)
-    dg.tukey_biweight(t).sum().backward()
-    np.testing.assert_allclose(
-        dg.tukey_biweight(t.detach()).numpy(), dg.tukey_biweight(t.detach().numpy()), rtol=1e-5
-    )
-    assert t.grad[2] == 0 and t.grad[3] == 0 and t.grad[0] > 0
-
-
-def test_mad_scale_estimates_the_gaussian_std_and_guards_zero():
-    rng = np.random.default_rng(0)
-    r = rng.normal(0, [1.0, 3.0], size=(20000, 2))
-    np.testing.assert_allclose(dg.mad_scale(r), [1.0, 3.0], rtol=0.03)
-    assert dg.mad_scale(np.zeros((5, 1)))[0] == 1.0
-    with pytest.raises(ValueError, match="shape"):
-        dg.mad_scale(np.zeros(5))
 
 
 def test_loss_curves_of_fig_5_2():
@@ -53,8 +32,6 @@ def test_config_errors():
 
 
 def test_landmark_mirror_weights_swap_left_and_right():
-    from hri_workbench.data.faces import mirror_landmarks
-
     w = np.arange(20, dtype=float).reshape(2, 10)
     # the weights follow their landmarks exactly as mirror_landmarks moves them
     moved = mirror_landmarks(w.reshape(2, 5, 2), width=0.0).reshape(2, 10)
@@ -103,8 +80,6 @@ def toy_runs():
 def test_deepgum_finds_the_far_off_labels_and_keeps_its_record(toy_runs):
     *_, bad, runs = toy_runs
     _, res = runs["DeepGUM"]
-    from hri_workbench.regression.metrics import outlier_precision_recall
-
     precision, recall = outlier_precision_recall(res.outliers, bad[:120])
     assert precision >= 0.9 and recall >= 0.9, (precision, recall)
     assert len(res.outer) >= 1 and len(res.responsibilities) == len(res.outer)
@@ -117,8 +92,6 @@ def test_deepgum_finds_the_far_off_labels_and_keeps_its_record(toy_runs):
 
 def test_deepgum_beats_l2_on_clean_labels_with_30_percent_far_off_outliers(toy_runs):
     pre, _, y_true, _, runs = toy_runs
-    from hri_workbench.regression.training import predict
-
     err = {
         m: np.abs(predict(net, c5.subset(pre, np.arange(120, 160))) - y_true[120:]).mean()
         for m, (net, _) in runs.items()

@@ -10,6 +10,7 @@ from sklearn.base import clone
 from sklearn.exceptions import NotFittedError
 from sklearn.utils.estimator_checks import parametrize_with_checks
 
+import hri_workbench as hw
 from hri_workbench.regression.gum import GaussianUniformMixture
 
 N = 2000
@@ -113,6 +114,23 @@ def test_shapes_of_the_fitted_attributes(granularity, r_shape, pi_shape, cov_sha
         assert isinstance(gum.pi_, float) and isinstance(gum.gamma_, float)
     assert np.all((gum.responsibilities_ >= 0) & (gum.responsibilities_ <= 1))
     assert gum.outlier_mask().shape == r_shape and gum.outlier_mask().dtype == bool
+
+
+@pytest.mark.parametrize(("granularity", "width"), [("landmark", 2), ("component", 1)])
+def test_landmark_and_component_mixtures_are_independent_image_wise_mixtures(granularity, width):
+    # §5.3.1: one independent mixture per landmark (per component): each equals the image-wise
+    # mixture fitted on its own columns alone (same number of iterations: tol=0)
+    res, _ = contaminated(n=300, d=6)
+    joint = GaussianUniformMixture(granularity=granularity, tol=0.0, max_iter=25).fit(res)
+    for j in range(6 // width):
+        alone = GaussianUniformMixture(tol=0.0, max_iter=25).fit(
+            res[:, j * width : (j + 1) * width]
+        )
+        np.testing.assert_allclose(
+            joint.responsibilities_[:, j], alone.responsibilities_, atol=1e-8
+        )
+        np.testing.assert_allclose(joint.pi_[j], alone.pi_, rtol=1e-8)
+        np.testing.assert_allclose(joint.gamma_[j], alone.gamma_, rtol=1e-8)
 
 
 def test_landmark_layout_is_x_y_interleaved():
@@ -361,8 +379,6 @@ def test_inlier_proba_checks_the_dimension(fitted):
 
 
 def test_the_estimator_is_importable_from_the_regression_package():
-    import hri_workbench as hw
-
     assert hw.regression.GaussianUniformMixture is GaussianUniformMixture  # DESIGN §5
 
 

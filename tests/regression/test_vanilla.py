@@ -1,82 +1,25 @@
-"""Pretraining on rendered identities and the vanilla deep regressor (VGG-FCL-FT, §4.5)."""
+"""The vanilla deep regressor (VGG-FCL-FT, §4.5) and the mean-pose baseline of Table 4.1."""
 
 from __future__ import annotations
-
-import dataclasses
 
 import numpy as np
 import pytest
 import torch
 
 import hri_workbench as hw
-from hri_workbench.regression import pretraining
-from hri_workbench.regression.backbones import BackboneConfig, build_backbone
-from hri_workbench.regression.pretraining import PretrainConfig, load_pretrained
+from hri_workbench.regression import vanilla
 from hri_workbench.regression.training import TrainConfig
 from hri_workbench.regression.vanilla import DeepRegressor, mean_pose_baseline
 
-TINY = BackboneConfig(arch="vgg16", width=0.125, input_size=32)
-TINY_PRETEXT = PretrainConfig(n_images=48, n_identities=4, epochs=1, batch_size=16)
-
 
 @pytest.fixture(scope="module")
-def heads():
-    return hw.data.faces.render_heads(
-        60, n_identities=6, image_size=32, seed=2, n_workers=1, progress=False, use_cache=False
-    )
+def heads(render_tiny_heads):
+    return render_tiny_heads(60, n_identities=6, image_size=32, seed=2)
 
 
-def test_pretraining_runs_is_cached_and_loads_the_trunk_only(monkeypatch):
-    first = pretraining.pretrain_classification(TINY, TINY_PRETEXT, image_size=32, progress=False)
-    assert list(first.history.columns) == [
-        "epoch",
-        "loss",
-        "train_accuracy",
-        "val_accuracy",
-        "seconds",
-    ]
-    assert 0.0 <= first.accuracy <= 1.0
-    assert not any(k.startswith(("reg.", "bn.")) for k in first.state_dict)
-
-    monkeypatch.setattr(pretraining, "render_heads", lambda *a, **k: pytest.fail("not cached"))
-    second = pretraining.pretrain_classification(TINY, TINY_PRETEXT, image_size=32, progress=False)
-    assert second.path == first.path
-    for k, v in first.state_dict.items():
-        assert torch.equal(second.state_dict[k], v)
-
-    net = build_backbone(TINY)
-    reg_before = net.reg.weight.clone()
-    taken = load_pretrained(net, first.state_dict)
-    assert taken and all(not k.startswith(("reg.", "bn.")) for k in taken)
-    assert torch.equal(net.cb1[0].weight, first.state_dict["cb1.0.weight"])
-    assert torch.equal(net.reg.weight, reg_before)
-
-
-def test_pretrained_backbone_follows_the_regression_sizes():
-    sizes = dataclasses.replace(
-        hw.profile("ci").regression,
-        image_size=32,
-        pretrain_images=48,
-        pretrain_identities=4,
-        pretrain_epochs=1,
-    )
-    backbone, result = pretraining.pretrained_backbone(sizes, progress=False)
-    assert (backbone.arch, backbone.width) == (sizes.arch, sizes.width)
-    assert backbone.conv_batch_norm == sizes.conv_batch_norm
-    pretext = PretrainConfig(n_images=48, n_identities=4, epochs=1)
-    again = pretraining.pretrain_classification(backbone, pretext, image_size=32, progress=False)
-    assert again.path == result.path  # the same cached pretraining
-
-
-def test_pretrained_weights_of_another_network_are_refused():
-    state = {"cb1.0.weight": torch.zeros(1, 1, 1, 1)}
-    with pytest.raises(ValueError, match="none of the pretrained tensors"):
-        load_pretrained(build_backbone(TINY), state)
-
-
-def test_deep_regressor_fits_and_predicts_in_target_units(heads):
+def test_deep_regressor_fits_and_predicts_in_target_units(heads, tiny_plain_backbone):
     reg = DeepRegressor(
-        TINY,
+        tiny_plain_backbone,
         TrainConfig(max_epochs=2, batch_size=16, progress=False, mirror=True),
         mirror_targets=hw.data.faces.pose_mirror_targets,
     )
@@ -88,9 +31,23 @@ def test_deep_regressor_fits_and_predicts_in_target_units(heads):
     assert reg.features(heads.images[:3]).shape == (3, reg.net_.feature_dim)
 
 
-def test_mirroring_of_standardised_targets_is_the_mirroring_of_the_angles(heads, monkeypatch):
+def test_standardised_training_does_not_see_the_units_of_the_targets(heads, tiny_plain_backbone):
+    # the network regresses (y − mean) / scale: targets in other units (10 y + 5) train the same
+    # network, whose predictions come back in those units (up to float32 rounding)
+    def predictions(y):
+        reg = DeepRegressor(
+            tiny_plain_backbone, TrainConfig(max_epochs=2, batch_size=16, progress=False)
+        )
+        return reg.fit(heads.images[:40], y).predict(heads.images[40:])
+
+    pose = heads.pose[:40]
+    np.testing.assert_allclose(predictions(10 * pose + 5), 10 * predictions(pose) + 5, atol=1e-2)
+
+
+def test_mirroring_of_standardised_targets_is_the_mirroring_of_the_angles(
+    heads, monkeypatch, tiny_plain_backbone
+):
     seen = {}
-    from hri_workbench.regression import vanilla
 
     def spy_fit(net, train, val, config, sample_weights=None, mirror_targets=None):
         seen["mirror"], seen["targets"] = mirror_targets, train[1]
@@ -98,7 +55,9 @@ def test_mirroring_of_standardised_targets_is_the_mirroring_of_the_angles(heads,
 
     monkeypatch.setattr(vanilla, "fit", spy_fit)
     reg = DeepRegressor(
-        TINY, TrainConfig(progress=False), mirror_targets=hw.data.faces.pose_mirror_targets
+        tiny_plain_backbone,
+        TrainConfig(progress=False),
+        mirror_targets=hw.data.faces.pose_mirror_targets,
     )
     reg.fit(heads.images, heads.pose)
     z = torch.as_tensor(seen["targets"][:5])
@@ -107,8 +66,8 @@ def test_mirroring_of_standardised_targets_is_the_mirroring_of_the_angles(heads,
     np.testing.assert_allclose(mirrored, expected, atol=1e-3)
 
 
-def test_deep_regressor_input_errors(heads):
-    reg = DeepRegressor(TINY)
+def test_deep_regressor_input_errors(heads, tiny_plain_backbone):
+    reg = DeepRegressor(tiny_plain_backbone)
     with pytest.raises(RuntimeError, match="not fitted"):
         reg.predict(heads.images)
     with pytest.raises(ValueError, match="uint8 images"):
@@ -122,9 +81,11 @@ def test_mean_pose_baseline_predicts_the_frontal_pose():
     assert np.array_equal(base.predict(np.zeros((2, 1))), np.zeros((2, 3)))
 
 
-def test_the_same_seed_gives_the_same_network_whatever_ran_before(heads):
+def test_the_same_seed_gives_the_same_network_whatever_ran_before(heads, tiny_plain_backbone):
     def fitted_weights():
-        reg = DeepRegressor(TINY, TrainConfig(max_epochs=1, batch_size=16, progress=False))
+        reg = DeepRegressor(
+            tiny_plain_backbone, TrainConfig(max_epochs=1, batch_size=16, progress=False)
+        )
         reg.fit(heads.images[:40], heads.pose[:40])
         return [p.detach().clone() for p in reg.net_.parameters()]
 

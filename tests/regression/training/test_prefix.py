@@ -10,18 +10,14 @@ import torch
 
 from hri_workbench.data.faces import pose_mirror_targets
 from hri_workbench.regression.backbones import BackboneConfig, build_backbone
-from hri_workbench.regression.deep_ir import DeepInverseRegressor, DeepIRConfig, DeepIRNet
 from hri_workbench.regression.training import (
     PrefixFeatures,
     TrainConfig,
     fit,
+    images_to_tensor,
     predict,
     prefix_features,
 )
-
-
-def images(n: int, seed: int) -> np.ndarray:
-    return np.random.default_rng(seed).integers(0, 256, (n, 32, 32, 3), dtype=np.uint8)
 
 
 def net(seed: int = 0, finetune_from: str = "CB4", arch: str = "vgg16"):
@@ -47,14 +43,12 @@ def test_forward_from_prefix_equals_forward(arch):
     assert m.has_frozen_prefix and not net(finetune_from="CB1").has_frozen_prefix
 
 
-def test_prefix_features_shapes_mirror_and_budget():
+def test_prefix_features_shapes_mirror_and_budget(random_images):
     m = net()
-    X = images(10, 0)
+    X = random_images(10, 0)
     pre = prefix_features(m, X, mirror=True, batch_size=4)
     assert len(pre) == 10 and pre.mirrored.shape == pre.features.shape
     flipped = torch.from_numpy(X[:, :, ::-1].copy())
-    from hri_workbench.regression.training import images_to_tensor
-
     with torch.no_grad():
         torch.testing.assert_close(
             pre.mirrored, m.prefix_forward(images_to_tensor(flipped.numpy()))
@@ -64,8 +58,8 @@ def test_prefix_features_shapes_mirror_and_budget():
 
 
 @pytest.mark.parametrize("mirror", [False, True])
-def test_fit_on_cached_prefix_gives_the_same_weights(mirror):
-    X, y, Xv, yv = images(48, 1), targets(48, 1), images(16, 2), targets(16, 2)
+def test_fit_on_cached_prefix_gives_the_same_weights(mirror, random_images):
+    X, y, Xv, yv = random_images(48, 1), targets(48, 1), random_images(16, 2), targets(16, 2)
     cfg = TrainConfig(batch_size=16, max_epochs=3, patience=2, mirror=mirror, progress=False)
     runs = {}
     for mb in (0.0, 64.0):
@@ -89,9 +83,9 @@ def test_fit_on_cached_prefix_gives_the_same_weights(mirror):
     np.testing.assert_allclose(predict(a, Xv), predict(b, Xv), rtol=1e-3, atol=1e-5)
 
 
-def test_predict_accepts_prefix_features_and_mirroring_needs_them_mirrored():
+def test_predict_accepts_prefix_features_and_mirroring_needs_them_mirrored(random_images):
     m = net().eval()
-    X = images(6, 4)
+    X = random_images(6, 4)
     pre = prefix_features(m, X)
     np.testing.assert_allclose(predict(m, pre), predict(m, X), rtol=1e-5, atol=1e-6)
     with pytest.raises(ValueError, match="mirrored"):
@@ -106,27 +100,3 @@ def test_predict_accepts_prefix_features_and_mirroring_needs_them_mirrored():
         PrefixFeatures(torch.zeros(3, 2), torch.zeros(2, 2))
     with pytest.raises(ValueError, match="prefix_cache_mb"):
         TrainConfig(prefix_cache_mb=-1)
-
-
-def test_deep_ir_on_cached_prefix_gives_the_same_model():
-    X, Xv = images(64, 5), images(24, 6)
-    rng = np.random.default_rng(0)
-    y, yv = rng.normal(size=(64, 3)), rng.normal(size=(24, 3))
-    backbone = BackboneConfig(arch="vgg16", width=0.0625, finetune_from="CB4")
-    preds = []
-    for mb in (0.0, 64.0):
-        step = TrainConfig(batch_size=16, max_epochs=1, progress=False, prefix_cache_mb=mb)
-        cfg = DeepIRConfig(
-            n_components=2,
-            proj_dim=16,
-            max_outer=2,
-            frozen_e_steps=1,
-            network=step,
-            progress=False,
-            em_iterations=5,
-        )
-        model = DeepInverseRegressor(backbone, cfg).fit(X, y, Xv, yv)
-        assert isinstance(model.net_, DeepIRNet)
-        preds.append((model.predict(Xv), model.history_))
-    np.testing.assert_allclose(preds[0][0], preds[1][0], rtol=1e-3, atol=1e-4)
-    np.testing.assert_allclose(preds[0][1]["val_mae"], preds[1][1]["val_mae"], rtol=1e-3, atol=1e-5)
