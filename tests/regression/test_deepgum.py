@@ -1,4 +1,8 @@
-"""DeepGUM (Algorithm 2), the biweight baseline and the chapter-5 wiring."""
+"""DeepGUM (Algorithm 2) and its baselines (§5.3–5.4) on a toy problem.
+
+The last tests (``landmark_mirror_weights``, ``_fit_all``) are of chapter 5's experiments in
+``hri_workbench.robust`` and belong with its tests.
+"""
 
 from __future__ import annotations
 
@@ -10,7 +14,7 @@ from hri_workbench.data.faces import mirror_landmarks
 from hri_workbench.regression import deepgum as dg
 from hri_workbench.regression.backbones import BackboneConfig, build_backbone
 from hri_workbench.regression.metrics import outlier_precision_recall
-from hri_workbench.regression.training import TrainConfig, predict, prefix_features
+from hri_workbench.regression.training import PrefixFeatures, TrainConfig, predict, prefix_features
 from hri_workbench.robust import experiments as c5
 
 
@@ -31,13 +35,6 @@ def test_config_errors():
         dg.RobustConfig(granularity="pixel")
 
 
-def test_landmark_mirror_weights_swap_left_and_right():
-    w = np.arange(20, dtype=float).reshape(2, 10)
-    # the weights follow their landmarks exactly as mirror_landmarks moves them
-    moved = mirror_landmarks(w.reshape(2, 5, 2), width=0.0).reshape(2, 10)
-    np.testing.assert_array_equal(np.abs(moved), c5.landmark_mirror_weights(w))
-
-
 def _toy(n=160, seed=0, outliers=0.3):
     """Images whose class (bright/dark square) determines the target; a share of the labels
     replaced by far-off values."""
@@ -53,6 +50,11 @@ def _toy(n=160, seed=0, outliers=0.3):
     return images, y, y_true, bad
 
 
+def rows(pre: PrefixFeatures, idx) -> PrefixFeatures:
+    """The prefix features of the images ``idx``."""
+    return PrefixFeatures(pre.features[torch.as_tensor(idx)])
+
+
 CFG = BackboneConfig(arch="vgg16", width=0.0625, input_size=32, output_dim=2, finetune_from="CB4")
 TRAIN = TrainConfig(lr=3e-3, batch_size=32, max_epochs=20, patience=4, progress=False)
 
@@ -62,7 +64,7 @@ def toy_runs():
     images, y, y_true, bad = _toy()
     torch.manual_seed(0)
     pre = prefix_features(build_backbone(CFG), images)
-    tr, va = c5.subset(pre, np.arange(120)), c5.subset(pre, np.arange(120, 160))
+    tr, va = rows(pre, np.arange(120)), rows(pre, np.arange(120, 160))
     runs = {}
     for method in dg.METHODS:
         torch.manual_seed(0)
@@ -93,7 +95,7 @@ def test_deepgum_finds_the_far_off_labels_and_keeps_its_record(toy_runs):
 def test_deepgum_beats_l2_on_clean_labels_with_30_percent_far_off_outliers(toy_runs):
     pre, _, y_true, _, runs = toy_runs
     err = {
-        m: np.abs(predict(net, c5.subset(pre, np.arange(120, 160))) - y_true[120:]).mean()
+        m: np.abs(predict(net, rows(pre, np.arange(120, 160))) - y_true[120:]).mean()
         for m, (net, _) in runs.items()
     }
     assert err["DeepGUM"] < err["L2"], err
@@ -114,7 +116,7 @@ def test_deepgum_from_the_l2_state_skips_the_initialisation(toy_runs):
     l2_net, _ = runs["L2"]
     torch.manual_seed(0)
     net = build_backbone(CFG)
-    tr, va = c5.subset(pre, np.arange(120)), c5.subset(pre, np.arange(120, 160))
+    tr, va = rows(pre, np.arange(120)), rows(pre, np.arange(120, 160))
     res = dg.train_robust(
         net,
         (tr, y[:120]),
@@ -123,6 +125,16 @@ def test_deepgum_from_the_l2_state_skips_the_initialisation(toy_runs):
         l2_state=l2_net.state_dict(),
     )
     assert len(res.histories) == 1  # only the M-network step
+
+
+# ------------------------------------------------------------------- chapter 5's experiments (c5)
+
+
+def test_landmark_mirror_weights_swap_left_and_right():
+    w = np.arange(20, dtype=float).reshape(2, 10)
+    # the weights follow their landmarks exactly as mirror_landmarks moves them
+    moved = mirror_landmarks(w.reshape(2, 5, 2), width=0.0).reshape(2, 10)
+    np.testing.assert_array_equal(np.abs(moved), c5.landmark_mirror_weights(w))
 
 
 def test_fit_all_trains_clean_labels_once_per_method_and_granularity(monkeypatch):
