@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import itertools
+import warnings
 
 import numpy as np
 import pytest
@@ -12,7 +13,7 @@ from sklearn.linear_model import LinearRegression
 from sklearn.utils.estimator_checks import parametrize_with_checks
 
 import hri_workbench as hw
-from hri_workbench.regression.gllim import GLLiM
+from hri_workbench.regression.gllim import GLLiM, GLLiMWarning
 
 COVARIANCE_TYPES = ["iso", "diag", "full"]
 
@@ -232,5 +233,9 @@ def test_blas_thread_setting_does_not_change_the_fit():
 def test_scikit_learn_estimator_checks(estimator, check):
     # every check applies (GLLiM is a multi-output regressor on dense float input) and passes.
     # Seeded: on the checks' tiny data sets (11 samples, 5 targets) an unlucky K-means start
-    # leaves both components below the L + 2 = 7 samples of §4.4 (1 start in 60 unseeded).
-    check(estimator)
+    # leaves both components below the L + 2 = 7 samples of §4.4 (1 start in 60 unseeded). On
+    # those data GLLiM says, as it should, that it regularised or removed a component: the
+    # warnings are expected there, and would only bury the suite's other warnings.
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", GLLiMWarning)
+        check(estimator)
