@@ -10,12 +10,10 @@ import numpy as np
 import pytest
 import torch
 
-from hri_workbench.data.faces import mirror_landmarks
 from hri_workbench.regression import deepgum as dg
 from hri_workbench.regression.backbones import BackboneConfig, build_backbone
 from hri_workbench.regression.metrics import outlier_precision_recall
 from hri_workbench.regression.training import PrefixFeatures, TrainConfig, predict, prefix_features
-from hri_workbench.robust import experiments as c5
 
 
 def test_loss_curves_of_fig_5_2():
@@ -125,42 +123,3 @@ def test_deepgum_from_the_l2_state_skips_the_initialisation(toy_runs):
         l2_state=l2_net.state_dict(),
     )
     assert len(res.histories) == 1  # only the M-network step
-
-
-# ------------------------------------------------------------------- chapter 5's experiments (c5)
-
-
-def test_landmark_mirror_weights_swap_left_and_right():
-    w = np.arange(20, dtype=float).reshape(2, 10)
-    # the weights follow their landmarks exactly as mirror_landmarks moves them
-    moved = mirror_landmarks(w.reshape(2, 5, 2), width=0.0).reshape(2, 10)
-    np.testing.assert_array_equal(np.abs(moved), c5.landmark_mirror_weights(w))
-
-
-def test_fit_all_trains_clean_labels_once_per_method_and_granularity(monkeypatch):
-    calls = []
-
-    def fake_fit_robust(method, *args, granularity="image", l2_state=None, info=None, **kw):
-        calls.append((method, granularity))
-        fit = c5.RobustFit(method, np.zeros((1, 1)), None, np.zeros((1, 1)), 2.0, dict(info))
-        return fit, {"from": method}
-
-    monkeypatch.setattr(c5, "fit_robust", fake_fit_robust)
-    clean = {}
-    args = (None, None, None, None, None, 0)
-    first = c5._fit_all(*args, {"type": "l-UGO"}, reuse=clean, granularity="landmark")
-    second = c5._fit_all(*args, {"type": "g-UGO"}, reuse=clean, granularity="image")
-    third = c5._fit_all(*args, {"type": "NGO"}, reuse=clean, granularity="landmark")
-    assert calls == [
-        ("L2", "landmark"),
-        ("Biweight", "landmark"),
-        ("DeepGUM", "landmark"),
-        ("DeepGUM", "image"),
-    ]
-    assert [f.info["type"] for f in third] == ["NGO"] * 3  # the copies carry their own cell
-    assert first[0].info["type"] == "l-UGO"  # ... and leave the first ones alone
-    assert [f.seconds for f in second] == [2.0, 2.0, 4.0]  # DeepGUM counts its L2 start once
-    assert [f.seconds for f in third] == [2.0, 2.0, 4.0]
-    # without reuse every call trains all three
-    c5._fit_all(*args, {}, granularity="image")
-    assert len(calls) == 7

@@ -71,3 +71,32 @@ def test_residual_mixture_uses_the_networks_own_predictions(faces):
     assert r.shape == (len(train),) and np.all((r >= 0) & (r <= 1))
     _, r_image, _ = c5.residual_mixture(fit, train, "g-UGO", 0.5)
     assert r_image.shape == (len(train),)
+
+
+def test_fit_all_trains_clean_labels_once_per_method_and_granularity(monkeypatch):
+    calls = []
+
+    def fake_fit_robust(method, *args, granularity="image", l2_state=None, info=None, **kw):
+        calls.append((method, granularity))
+        fit = RobustFit(method, np.zeros((1, 1)), None, np.zeros((1, 1)), 2.0, dict(info))
+        return fit, {"from": method}
+
+    monkeypatch.setattr(c5, "fit_robust", fake_fit_robust)
+    clean = {}
+    args = (None, None, None, None, None, 0)
+    first = c5._fit_all(*args, {"type": "l-UGO"}, reuse=clean, granularity="landmark")
+    second = c5._fit_all(*args, {"type": "g-UGO"}, reuse=clean, granularity="image")
+    third = c5._fit_all(*args, {"type": "NGO"}, reuse=clean, granularity="landmark")
+    assert calls == [
+        ("L2", "landmark"),
+        ("Biweight", "landmark"),
+        ("DeepGUM", "landmark"),
+        ("DeepGUM", "image"),
+    ]
+    assert [f.info["type"] for f in third] == ["NGO"] * 3  # the copies carry their own cell
+    assert first[0].info["type"] == "l-UGO"  # ... and leave the first ones alone
+    assert [f.seconds for f in second] == [2.0, 2.0, 4.0]  # DeepGUM counts its L2 start once
+    assert [f.seconds for f in third] == [2.0, 2.0, 4.0]
+    # without reuse every call trains all three
+    c5._fit_all(*args, {}, granularity="image")
+    assert len(calls) == 7

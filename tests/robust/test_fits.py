@@ -7,6 +7,7 @@ from types import SimpleNamespace
 import numpy as np
 import torch
 
+from hri_workbench.data.faces import mirror_landmarks
 from hri_workbench.regression.training import PrefixFeatures
 from hri_workbench.robust import fits
 
@@ -57,3 +58,10 @@ def test_subset_takes_the_same_rows_of_the_mirrored_features():
     assert part.features.tolist() == [[6.0, 7.0], [0.0, 1.0]]
     assert part.mirrored.tolist() == [[-6.0, -7.0], [-0.0, -1.0]]
     assert fits.subset(PrefixFeatures(pre.features), [1]).mirrored is None
+
+
+def test_landmark_mirror_weights_follow_mirror_landmarks():
+    w = np.arange(20, dtype=float).reshape(2, 10)
+    # the weights follow their landmarks exactly as mirror_landmarks moves them
+    moved = mirror_landmarks(w.reshape(2, 5, 2), width=0.0).reshape(2, 10)
+    np.testing.assert_array_equal(np.abs(moved), fits.landmark_mirror_weights(w))
