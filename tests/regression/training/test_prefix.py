@@ -57,8 +57,24 @@ def test_prefix_features_shapes_mirror_and_budget(random_images):
     assert prefix_features(net(finetune_from="CB1"), X) is None  # nothing frozen
 
 
+def _relative_error(a: torch.Tensor, b: torch.Tensor) -> float:
+    """‖a − b‖ / ‖b‖ in float64 (0 when both are 0)."""
+    a, b = a.detach().double(), b.detach().double()
+    scale = float(torch.linalg.vector_norm(b))
+    error = float(torch.linalg.vector_norm(a - b))
+    return error / scale if scale else error
+
+
 @pytest.mark.parametrize("mirror", [False, True])
-def test_fit_on_cached_prefix_gives_the_same_weights(mirror, random_images):
+def test_fit_on_cached_prefix_gives_the_same_model(mirror, random_images):
+    # The cached path computes the frozen blocks once for the whole set, the plain path once per
+    # mini-batch: convolutions over another batch size round differently in float32 (the last
+    # bit, ~1e-7 relative), so the two paths are equal up to rounding, not bit for bit. What
+    # must agree is the model they train: every tensor, the validation losses and the
+    # predictions to 1e-4 relative (norm-wise), three orders of magnitude above what nine Adam
+    # steps make of float32 rounding, and far below any real difference between the paths (a
+    # wrong or stale prefix changes the losses in their first digits). An element-wise
+    # tolerance on the weights was fragile: elements near 0 differed by 1e-5 on other CPUs.
     X, y, Xv, yv = random_images(48, 1), targets(48, 1), random_images(16, 2), targets(16, 2)
     cfg = TrainConfig(batch_size=16, max_epochs=3, patience=2, mirror=mirror, progress=False)
     runs = {}
@@ -74,13 +90,17 @@ def test_fit_on_cached_prefix_gives_the_same_weights(mirror, random_images):
         runs[mb] = (m, hist)
     (a, ha), (b, hb) = runs[0.0], runs[64.0]
     assert not ha.prefix_cached and hb.prefix_cached
-    assert ha.best_epoch == hb.best_epoch
+    assert len(ha.epochs) == len(hb.epochs) and ha.best_epoch == hb.best_epoch
     np.testing.assert_allclose(
         [e["val_loss"] for e in ha.epochs], [e["val_loss"] for e in hb.epochs], rtol=1e-4
     )
-    for pa, pb in zip(a.state_dict().values(), b.state_dict().values(), strict=True):
-        torch.testing.assert_close(pa, pb, rtol=1e-3, atol=1e-5)
-    np.testing.assert_allclose(predict(a, Xv), predict(b, Xv), rtol=1e-3, atol=1e-5)
+    for (name, pa), pb in zip(a.state_dict().items(), b.state_dict().values(), strict=True):
+        if not pa.is_floating_point():  # BN's batch counters
+            assert torch.equal(pa, pb), name
+            continue
+        assert _relative_error(pa, pb) < 1e-4, name
+    pred_a, pred_b = predict(a, Xv), predict(b, Xv)
+    assert _relative_error(torch.from_numpy(pred_a), torch.from_numpy(pred_b)) < 1e-4
 
 
 def test_predict_accepts_prefix_features_and_mirroring_needs_them_mirrored(random_images):
