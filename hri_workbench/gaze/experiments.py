@@ -27,8 +27,8 @@ import time
 
 import numpy as np
 import pandas as pd
-from tqdm.auto import tqdm
 
+from ..progress import finish, progress_bar
 from ..stats.tables import mean_std
 from .config import PerceptionConfig
 from .contract import REWARDS
@@ -160,14 +160,19 @@ def run_grid(
         ``seconds``), and the :class:`~.runs.Run` objects by row.
     """
     out = Runs()
-    bar = tqdm(total=len(rows) * runs, desc=desc, disable=not progress)
-    for row in rows:
-        have = (reuse.get(**row) if reuse is not None else [])[:runs]
+    reused = {
+        i: (reuse.get(**row) if reuse is not None else [])[:runs] for i, row in enumerate(rows)
+    }
+    # the bar counts the trainings to do: runs reused from another table are done already
+    to_train = sum(runs - len(have) for have in reused.values())
+    bar = progress_bar(total=to_train, desc=desc, disable=not progress)
+    for i, row in enumerate(rows):
+        have = list(reused[i])
         for seed in range(len(have), runs):
             have.append(train_run(seed=seed, sizes=sizes, **row))
             bar.update(1)
         out.add(row, have)
-    bar.close()
+    finish(bar)
     table = pd.DataFrame(
         [
             {**row, "run": i, "final": r.final, "greedy": r.greedy, "seconds": r.info["seconds"]}
@@ -241,7 +246,7 @@ def run_table_3_5(
     """
     rows, episodes = [], {}
     jobs = [(n, r, s) for r in REWARDS for n in HANDCRAFTED for s in ("equal", "infinite")]
-    for name, reward, speed in tqdm(jobs, desc="Table 3.5", disable=not progress):
+    for name, reward, speed in progress_bar(jobs, desc="Table 3.5", disable=not progress):
         env = make_env(reward, sizes.eval_envs, EVAL_SEED, sizes)
         res = evaluate(HANDCRAFTED[name](seed=0), env, sizes.eval_steps, EVAL_SEED, speed)
         rows.append({"policy": name, "reward": reward, "speed": speed, "value": res.reward})
@@ -418,7 +423,9 @@ def run_transfer(
     rows, episodes = [], {}
     steps = sizes.nao_episode_steps
     jobs = [(name, reward) for reward in rewards for name in [*agents, *HANDCRAFTED]]
-    bar = tqdm(total=len(jobs) * sizes.nao_episodes, desc="NAO transfer", disable=not progress)
+    bar = progress_bar(
+        total=len(jobs) * sizes.nao_episodes, desc="NAO transfer", disable=not progress
+    )
     for name, reward in jobs:
         env = NaoGazeEnv(reward=reward, episode_steps=steps)
         vec = env.as_vector()
@@ -428,7 +435,7 @@ def run_transfer(
             rows.append({"policy": name, "reward": reward, "episode": e, **scores})
             bar.update(1)
         env.close()
-    bar.close()
+    finish(bar)
     table = pd.DataFrame(rows)
     for (name, reward), part in table.groupby(["policy", "reward"], sort=False):
         episodes[(name, reward)] = part.sort_values("episode")["value"].to_numpy()

@@ -28,13 +28,13 @@ import numpy as np
 import pandas as pd
 import torch
 import torch.nn.functional as F
-from tqdm.auto import tqdm
 
 from ..data.cache import cache_key
 from ..data.faces import RENDERER_VERSION, render_heads
 from ..io import write_atomic
 from ..paths import cache_root
 from ..profiles import profile, seed_everything
+from ..progress import progress_bar
 from .backbones import BackboneConfig, RegressionNet, build_backbone
 from .sizes import RegressionSizes
 from .training import images_to_tensor
@@ -171,11 +171,8 @@ def pretrain_classification(
     net = build_backbone(cfg)
     optimizer = torch.optim.Adam(net.trainable_parameters(), lr=config.lr)
     rows = []
-    bar = tqdm(
-        range(1, config.epochs + 1),
-        desc="pretraining (identities)",
-        disable=not progress,
-        leave=False,
+    bar = progress_bar(
+        range(1, config.epochs + 1), desc="pretraining (identities)", disable=not progress
     )
     for epoch in bar:
         start = time.perf_counter()

@@ -20,9 +20,9 @@ from pathlib import Path
 import numpy as np
 import pybullet as p
 from PIL import Image
-from tqdm.auto import tqdm
 
 from ...data.humanoid import Humanoid
+from ...progress import progress_bar
 from .annotation import reproject
 from .camera import FAR, NEAR, camera_centre
 from .sequence import ActivitySequence, select_frames
@@ -201,8 +201,9 @@ def _draw_people(cid, seq: ActivitySequence, out, view, proj, cleared, progress)
     W, H = (int(v) for v in seq.camera["size"])
     humans = _humanoids(cid, seq)
     away = np.ones(seq.n_people, dtype=bool)
-    frames = tqdm(range(seq.n_frames), desc=f"rendering {seq.name}", unit="frame", leave=False,
-                  disable=not progress)  # fmt: skip
+    frames = progress_bar(
+        range(seq.n_frames), desc=f"rendering {seq.name}", unit="frame", disable=not progress
+    )
     for t in frames:
         _pose_people(humans, seq, t, away)
         if away.all():

@@ -8,9 +8,9 @@ from __future__ import annotations
 from dataclasses import dataclass, fields
 
 import numpy as np
-from tqdm.auto import tqdm
 
 from ...profiles import n_cores
+from ...progress import progress_bar
 from ...validation import check_choice, check_int, check_real
 from ..cache import cached_arrays
 from .head import LANDMARK_NAMES, MIRROR_ORDER, sample_identities
@@ -254,12 +254,8 @@ def render_heads(
         identities = sample_identities(n_identities, seed=seed)
         draws = _draw_params(n_images, n_identities, pose, clutter, jitter, seed)
         workers = n_workers if n_workers is not None else n_cores()
-        with tqdm(
-            total=n_images,
-            desc=f"rendering {pose} heads",
-            unit="img",
-            disable=not progress,
-            leave=False,
+        with progress_bar(
+            total=n_images, desc=f"rendering {pose} heads", unit="img", disable=not progress
         ) as bar:
             out = render_parallel(
                 identities, draws, image_size, n_workers=workers, progress=bar.update

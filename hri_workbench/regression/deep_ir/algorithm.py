@@ -17,9 +17,9 @@ import time
 
 import numpy as np
 import pandas as pd
-from tqdm.auto import tqdm
 
 from ...profiles import seed_everything
+from ...progress import finish, progress_bar
 from ..backbones import BackboneConfig, build_backbone
 from ..gllim import GLLiM
 from ..pretraining import load_pretrained
@@ -93,7 +93,9 @@ def fit_deep_ir(
 
     rows, posteriors_used = [], []
     best = _Best()
-    bar = tqdm(total=config.max_outer + 1, desc="outer iterations", disable=not config.progress)
+    bar = progress_bar(
+        total=config.max_outer + 1, desc="outer iterations", disable=not config.progress
+    )
     model = mu = None
     for t in range(config.max_outer + 1):
         t0 = time.perf_counter()
@@ -130,7 +132,7 @@ def fit_deep_ir(
         if best.bad_rows >= config.patience:
             best.stopped_early = t < config.max_outer
             break
-    bar.close()
+    finish(bar)  # full even when early stopping ended it
 
     net.load_state_dict(best.state)
     net.eval()

@@ -17,9 +17,9 @@ from typing import Any
 import numpy as np
 import torch
 from torch import nn
-from tqdm.auto import tqdm
 
 from ...profiles import seed_everything
+from ...progress import finish, progress_bar
 from ...validation import check_int
 from .config import TrainConfig, build_optimizer
 from .history import EarlyStopping, History
@@ -127,7 +127,7 @@ def fit(
 
     history = History(prefix_cached=isinstance(images, PrefixFeatures))
     stopping = EarlyStopping(config.patience) if val is not None or val_loss is not None else None
-    bar = tqdm(range(1, config.max_epochs + 1), desc="epochs", disable=not config.progress)
+    bar = progress_bar(range(1, config.max_epochs + 1), desc="epochs", disable=not config.progress)
     for epoch in bar:
         t_epoch = time.perf_counter()
         lr = config.lr_at(epoch)
@@ -164,7 +164,7 @@ def fit(
         if stopping is not None and stopping.exhausted:
             history.stopped_early = epoch < config.max_epochs
             break
-    bar.close()
+    finish(bar)  # full even when early stopping ended it
 
     _keep_best_weights(model, history, stopping)
     model.eval()
