@@ -56,8 +56,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pybullet as p
 
+from .._pybullet import pybullet as p
 from ..validation import check_real
 
 __all__ = [

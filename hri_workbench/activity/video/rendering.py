@@ -18,9 +18,9 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
-import pybullet as p
 from PIL import Image
 
+from ..._pybullet import pybullet as p
 from ...data.humanoid import Humanoid
 from ...progress import progress_bar
 from .annotation import reproject

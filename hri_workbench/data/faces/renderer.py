@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import multiprocessing as mp
 import os
-import sys
 import tempfile
 from collections.abc import Iterator
 from concurrent.futures import ProcessPoolExecutor
@@ -125,22 +124,13 @@ def _background(size: int, colours: np.ndarray, shapes: np.ndarray) -> np.ndarra
 
 
 def _import_pybullet():
-    """Import pybullet without the build-time line it prints on file descriptor 2.
+    """pybullet, silenced (:mod:`hri_workbench._pybullet`), loaded by the rendering workers only.
 
-    Imported here, not at the top, so that importing :mod:`hri_workbench.data.faces` neither
-    loads pybullet nor prints that line.
+    Imported here, not at the top, so that importing :mod:`hri_workbench.data.faces` does not
+    load pybullet.
     """
-    if "pybullet" in sys.modules:
-        return sys.modules["pybullet"]
-    sys.stderr.flush()
-    saved, devnull = os.dup(2), os.open(os.devnull, os.O_WRONLY)
-    try:
-        os.dup2(devnull, 2)
-        import pybullet
-    finally:
-        os.dup2(saved, 2)
-        os.close(saved)
-        os.close(devnull)
+    from ..._pybullet import pybullet  # local: hw.data.faces stays quick to import
+
     return pybullet
 
 

@@ -12,8 +12,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import pybullet as p
 
+from ..._pybullet import pybullet as p
 from ...validation import check_int, check_real
 from .robot import CAMERA_TOP_PITCH, CAMERA_TOP_POSITION, HEAD_YAW_HEIGHT
 from .scene_frames import CAMERA_FOV_DEG, CAMERA_RANGE, pose_matrix, shapes_from_pybullet

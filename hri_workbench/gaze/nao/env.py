@@ -35,12 +35,12 @@ from typing import ClassVar
 
 import gymnasium as gym
 import numpy as np
-import pybullet as p
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from hri_workbench.data.humanoid import visible_from
 
+from ..._pybullet import pybullet as p
 from ...validation import check_choice, check_int, check_real
 from .. import geometry as geo
 from ..config import PerceptionConfig

@@ -54,7 +54,8 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
-import pybullet as p
+
+from ..._pybullet import pybullet as p
 
 __all__ = [
     "CAMERA_FOV_DEG",

@@ -33,8 +33,8 @@ import math
 from collections.abc import Iterable
 
 import numpy as np
-import pybullet as p
 
+from ..._pybullet import pybullet as p
 from .robot import CAMERA_FOV_DEG
 
 __all__ = [
