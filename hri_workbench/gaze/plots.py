@@ -15,6 +15,8 @@ during training over runs, :func:`speaker_weight_bars` the reward F + α Σ for 
 
 from __future__ import annotations
 
+import re
+
 import matplotlib.patches as mpatches
 import matplotlib.pyplot as plt
 import numpy as np
@@ -105,7 +107,7 @@ def frame_strip(frames: list, every: int = 5, columns: int = 6):
 
 
 def animate(frames: list, interval: int = 200):
-    """A matplotlib ``FuncAnimation`` of the frames (show it with ``.to_jshtml()``)."""
+    """A matplotlib ``FuncAnimation`` of the frames (show it with :func:`animation_html`)."""
     fig, ax = plt.subplots(figsize=(4, 4))
 
     def update(i):
@@ -116,6 +118,33 @@ def animate(frames: list, interval: int = 200):
     anim = FuncAnimation(fig, update, frames=len(frames), interval=interval, blit=False)
     plt.close(fig)
     return anim
+
+
+# matplotlib's player draws its buttons with Font Awesome icons fetched from a CDN, which an
+# offline machine cannot reach (empty buttons and a failed request): the same buttons as text
+_PLAYER_ICONS = {
+    "fa fa-fast-backward": "⏮",
+    "fa fa-step-backward": "⏪",
+    "fa fa-play fa-flip-horizontal": "◀",
+    "fa fa-pause": "⏸",
+    "fa fa-play": "▶",
+    "fa fa-step-forward": "⏩",
+    "fa fa-fast-forward": "⏭",
+    "fa fa-minus": "−",
+    "fa fa-plus": "+",
+}
+_ICON = re.compile(r'<i class="(fa [^"]+)"></i>')
+_FONT_AWESOME = re.compile(r"<link[^>]*font-awesome[^>]*>", re.DOTALL)
+
+
+def animation_html(animation) -> str:
+    """The animation's JavaScript player (``to_jshtml``) as HTML that needs no network.
+
+    matplotlib's player links Font Awesome from a CDN for its buttons; here the link is dropped
+    and each button shows a text symbol instead.
+    """
+    html = _FONT_AWESOME.sub("", animation.to_jshtml())
+    return _ICON.sub(lambda m: _PLAYER_ICONS.get(m.group(1), "·"), html)
 
 
 def _mean_curve(runs) -> pd.Series:

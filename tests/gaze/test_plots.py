@@ -67,3 +67,10 @@ def test_record_keeps_the_snapshots_of_an_episode():
     fig = plots.frame_strip(frames, every=5)
     assert len(fig.axes) == 3
     plt.close(fig)
+
+
+def test_the_animation_player_needs_no_network():
+    env = SimulatedGazeEnv(1, "speaker", seed=0)
+    html = plots.animation_html(plots.animate(plots.record(env, None, steps=3, seed=0)))
+    assert "font-awesome" not in html and "https://" not in html
+    assert 'class="fa' not in html and "▶" in html and "⏸" in html
