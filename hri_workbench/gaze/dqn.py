@@ -143,8 +143,8 @@ class DQNConfig:
     train_every : int
         *Ours.* Vector steps between two gradient steps, 1.
     log_every : int
-        *Ours.* Transitions per row of :attr:`Agent.history` (rounded to whole vector steps),
-        1 000.
+        *Ours.* Transitions per row of :attr:`Agent.history`, about: the training is cut into
+        rows of one length (to a vector step) nearest to it, 1 000.
     final_window : int
         Transitions at the end of training whose mean reward is :attr:`Agent.final_reward`,
         10 000 (§3.6.4: "the mean reward over the last 10000 time steps is reported as test
@@ -303,7 +303,11 @@ def train_dqn(
     rng = np.random.default_rng(config.seed)  # exploration and replay sampling
     n = config.n_envs
     n_iters = math.ceil(config.total_steps / n)
-    chunk = max(1, round(config.log_every / n))  # vector steps per history row
+    # history rows: windows of about log_every transitions, all of one length (to one vector
+    # step); a short last window would average a few steps of one phase of the episodes, and the
+    # curves of Figs. 3.4 and 3.5 dropped there
+    n_rows = max(1, round(n_iters / max(1, round(config.log_every / n))))
+    row_ends = {round(n_iters * (r + 1) / n_rows) for r in range(n_rows)}
 
     with torch_threads(config.threads):
         obs, _ = env.reset(seed=config.seed)
@@ -352,8 +356,8 @@ def train_dqn(
                 if updates % config.target_update == 0:
                     target_net.load_state_dict(net.state_dict())
 
-            if (it + 1) % chunk == 0 or it + 1 == n_iters:
-                lo = len(rows) * chunk
+            if it + 1 in row_ends:
+                lo = rows[-1]["step"] // n if rows else 0
                 row = {
                     "step": (it + 1) * n,
                     "epsilon": epsilon,

@@ -155,3 +155,22 @@ def test_the_saved_file_is_a_plain_dict_of_format_1(tmp_path, trained):
     torch.save({**state, "format": 2}, tmp_path / "other.pt")
     with pytest.raises(ValueError, match=r"not an agent saved by Agent\.save"):
         Agent.load(tmp_path / "other.pt")
+
+
+def test_history_rows_cover_windows_of_one_length(dot_env):
+    # 1 000 transitions of 4 environments in rows of about 300: 250 vector steps in 3 rows of
+    # 83-84, not 75 + 75 + 75 + a last row of 25 that averaged one phase of the episodes
+    config = DQNConfig(
+        total_steps=1_000,
+        n_envs=4,
+        learning_starts=200,
+        batch_size=32,
+        buffer_size=1_000,
+        log_every=300,
+        progress=False,
+        net="VisNet",
+    )
+    steps = train_dqn(dot_env(n_envs=4), config).history["step"].to_numpy()
+    assert steps[-1] == 1_000
+    widths = np.diff(np.concatenate([[0], steps])) // 4
+    assert len(steps) == 3 and widths.max() - widths.min() <= 1
