@@ -44,6 +44,7 @@ __all__ = [
     "Claim",
     "claims_table",
     "current_notebook",
+    "mark_not_run",
     "notebook_dir",
     "save_claims",
     "save_figure",
@@ -182,6 +183,30 @@ def save_table(
         "tex": _write_text(folder / f"{name}.tex", latex if latex is not None else flat.to_latex()),
     }
     return paths
+
+
+NOT_RUN = "not run in this profile"
+
+
+def mark_not_run(table: pd.DataFrame, group: str, text: str = NOT_RUN) -> pd.DataFrame:
+    """Say so where a thesis's row has no measurement of this run, instead of showing NaN.
+
+    A table set beside the thesis's keeps every row of the thesis's; a smaller profile measures
+    only some of them (``ci`` runs one window of Table 3.1). The cells under the top column level
+    ``group`` (``"this run"``) of the rows where all of them are missing get ``text``.
+
+    Returns
+    -------
+    pandas.DataFrame
+        A copy of ``table``.
+    """
+    ours = [c for c in table.columns if (c[0] if isinstance(c, tuple) else c) == group]
+    if not ours:
+        raise ValueError(f"table has no column group {group!r}: {list(table.columns)}")
+    out = table.astype(dict.fromkeys(ours, object))
+    missing = out[ours].isna().all(axis=1)
+    out.loc[missing, ours] = text
+    return out
 
 
 def save_figure(name: str, fig, *, dpi: int = 150, notebook: str | None = None) -> Path:

@@ -161,3 +161,18 @@ def test_claims_table_rejects_repeats_and_other_types():
         claims_table([one, one])
     with pytest.raises(TypeError, match=r"claims\[1\] is a dict"):
         claims_table([one, {"claim": "y"}])
+
+
+def test_rows_this_profile_did_not_run_say_so():
+    from hri_workbench.reports import NOT_RUN, mark_not_run
+
+    ours = pd.DataFrame({"mae": [3.1, np.nan, np.nan], "runs": [2, 1, np.nan]}, index=[1, 2, 3])
+    thesis = pd.DataFrame({"mae": [3.0, 2.9, 2.8]}, index=[1, 2, 3])
+    table = pd.concat({"this run": ours, "thesis": thesis}, axis=1)
+    marked = mark_not_run(table, "this run")
+    assert marked.loc[3, ("this run", "mae")] == NOT_RUN == marked.loc[3, ("this run", "runs")]
+    assert np.isnan(marked.loc[2, ("this run", "mae")])  # a row that ran keeps its own NaN
+    assert marked.loc[1, ("this run", "mae")] == 3.1 and marked.loc[3, ("thesis", "mae")] == 2.8
+    assert np.isnan(table.loc[3, ("this run", "mae")])  # a copy
+    with pytest.raises(ValueError, match="no column group 'ours'"):
+        mark_not_run(table, "ours")

@@ -29,6 +29,7 @@ import numpy as np
 import pandas as pd
 
 from ..progress import finish, progress_bar
+from ..reports import mark_not_run
 from ..stats.tables import mean_std
 from .config import PerceptionConfig
 from .contract import REWARDS
@@ -311,7 +312,8 @@ def study_table(runs: pd.DataFrame, param: str) -> pd.DataFrame:
     """
     ours = _scores(runs, param)
     ours["seconds"] = runs.groupby(param)["seconds"].mean().round(1)
-    return pd.concat({"this run": ours, _THESIS: STUDIES[param]}, axis=1).sort_index()
+    table = pd.concat({"this run": ours, _THESIS: STUDIES[param]}, axis=1).sort_index()
+    return mark_not_run(table, "this run")  # the thesis's rows this profile does not train
 
 
 def figure_3_5_table(runs_3_5f: pd.DataFrame) -> pd.DataFrame:
