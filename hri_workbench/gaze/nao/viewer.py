@@ -55,6 +55,7 @@ __all__ = [
     "EXTERNAL_URL",
     "HEAD_HEIGHT",
     "KINDS",
+    "LOOP",
     "ROOT",
     "Viewer",
     "camera_pose_from_head",
@@ -63,8 +64,11 @@ __all__ = [
     "shapes_from_pybullet",
 ]
 
-DEFAULT_EYE = (-1.3, -2.9, 2.1)  # where the browser's camera starts (world frame)
-DEFAULT_TARGET = (1.0, 0.0, 0.6)  # and the point it looks at: between NAO and the people
+# where the browser's camera starts (world frame): behind NAO and above its head, so that the
+# people, who stand in front of it, never hide the robot (from the side, one did)
+DEFAULT_EYE = (-1.9, -0.9, 1.5)
+DEFAULT_TARGET = (1.3, 0.0, 0.5)  # and the point it looks at: between NAO and the people
+LOOP = 10_000  # repetitions of a recorded animation that plays over and over
 _ANSWER_MS = 20_000  # how long a request waits for the server
 
 _RX90 = np.array([[1, 0, 0, 0], [0, 0, -1, 0], [0, 1, 0, 0], [0, 0, 0, 1]], dtype=np.float64)
