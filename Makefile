@@ -11,9 +11,10 @@ PROFILE ?= class
 venv:
 	@PYTHON=$(PYTHON) VENV=$(VENV) bash tools/venv.sh
 
-## lab: JupyterLab on notebooks/, bound to 127.0.0.1
+## lab: JupyterLab bound to 127.0.0.1, opening notebooks/; rooted at the project so that reports/ opens too
 lab: venv
-	$(BIN)/jupyter lab --notebook-dir=notebooks --ServerApp.ip=127.0.0.1 --no-browser \
+	$(BIN)/jupyter lab --ServerApp.root_dir=. --LabApp.default_url=/lab/tree/notebooks \
+	  --ServerApp.ip=127.0.0.1 --no-browser \
 	  $(if $(filter 0,$(shell id -u)),--allow-root)  # root in containers and CI machines
 
 ## reproduce: execute every notebook headlessly in the class profile into reports/
