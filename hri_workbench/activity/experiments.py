@@ -32,6 +32,7 @@ import pandas as pd
 from sklearn.metrics import balanced_accuracy_score
 from tqdm.auto import tqdm
 
+from ..parallel import run_jobs
 from ..validation import check_int
 from .features import SceneEncoder, extract, hog_features
 from .model import GroupActivityModel, causal_mode_filter
@@ -54,6 +55,7 @@ __all__ = [
     "split_videos",
     "summary",
     "table_2_1",
+    "table_2_1_cell",
 ]
 
 # Table 2.1's cells: no regularisation only matters with several activities per frame (A);
@@ -274,38 +276,60 @@ class Chapter2Run:
     seconds: pd.DataFrame
 
 
+def table_2_1_cell(dataset: str, run: int, sizes: Chapter2Sizes) -> dict:
+    """One data set's column of Table 2.1 in one run: :func:`prepare` then :func:`run_dataset`.
+
+    Returns
+    -------
+    dict
+        ``prepared``, ``table``, ``predictions``, ``models`` (as :func:`run_dataset` gives them)
+        and ``seconds`` (:func:`prepare`'s, ``ssvm`` and ``models``).
+    """
+    prepared = prepare(dataset, sizes, seed=run)
+    table, predictions, models = run_dataset(prepared, sizes, seed=run, progress=False)
+    seconds = {
+        "dataset": dataset,
+        "run": run,
+        **prepared["seconds"],
+        "ssvm": float(table["ssvm_seconds"].sum()),
+        "models": float(table["seconds"].sum()),
+    }
+    return {
+        "prepared": prepared,
+        "table": table,
+        "predictions": predictions,
+        "models": models,
+        "seconds": seconds,
+    }
+
+
 def run_table_2_1(
     sizes: Chapter2Sizes, datasets=("A", "A'", "B"), progress: bool = True
 ) -> Chapter2Run:
     """Table 2.1: every variant on every data set, ``sizes.runs`` times (seeds 0, 1, ...).
 
     Each run draws new videos (seed), a new split and new fits. The first run's data,
-    predictions and models are kept for the notebook's figures.
+    predictions and models are kept for the notebook's figures. The (run, data set) cells are
+    independent and run side by side (:func:`hri_workbench.parallel.run_jobs`).
     """
-    rows, timings = [], []
+    jobs = [
+        {"dataset": dataset, "run": run, "sizes": sizes}
+        for run in range(sizes.runs)
+        for dataset in datasets
+    ]
+    cells = run_jobs(table_2_1_cell, jobs, desc="Table 2.1", progress=progress)
     data, predictions, models = {}, {}, {}
-    for run in range(sizes.runs):
-        for dataset in datasets:
-            prepared = prepare(dataset, sizes, seed=run, progress=progress)
-            table, pred, fitted = run_dataset(prepared, sizes, seed=run, progress=progress)
-            rows.append(table)
-            timings.append(
-                {
-                    "dataset": dataset,
-                    "run": run,
-                    **prepared["seconds"],
-                    "ssvm": float(table["ssvm_seconds"].sum()),
-                    "models": float(table["seconds"].sum()),
-                }
-            )
-            if run == 0:
-                data[dataset], predictions[dataset], models[dataset] = prepared, pred, fitted
+    for job, cell in zip(jobs, cells, strict=True):
+        if job["run"] == 0:
+            dataset = job["dataset"]
+            data[dataset], predictions[dataset] = cell["prepared"], cell["predictions"]
+            models[dataset] = cell["models"]
     return Chapter2Run(
-        rows=pd.concat(rows, ignore_index=True),
+        rows=pd.concat([cell["table"] for cell in cells], ignore_index=True),
         data=data,
         predictions=predictions,
         models=models,
-        seconds=pd.DataFrame(timings),
+        seconds=pd.DataFrame([cell["seconds"] for cell in cells]),
     )
 
 

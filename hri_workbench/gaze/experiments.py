@@ -28,6 +28,7 @@ import time
 import numpy as np
 import pandas as pd
 
+from ..parallel import run_jobs
 from ..progress import finish, progress_bar
 from ..reports import mark_not_run
 from ..stats.tables import mean_std
@@ -161,19 +162,17 @@ def run_grid(
         ``seconds``), and the :class:`~.runs.Run` objects by row.
     """
     out = Runs()
-    reused = {
-        i: (reuse.get(**row) if reuse is not None else [])[:runs] for i, row in enumerate(rows)
-    }
-    # the bar counts the trainings to do: runs reused from another table are done already
-    to_train = sum(runs - len(have) for have in reused.values())
-    bar = progress_bar(total=to_train, desc=desc, disable=not progress)
-    for i, row in enumerate(rows):
-        have = list(reused[i])
-        for seed in range(len(have), runs):
-            have.append(train_run(seed=seed, sizes=sizes, **row))
-            bar.update(1)
+    reused = [list((reuse.get(**row) if reuse is not None else [])[:runs]) for row in rows]
+    # the trainings to do (runs reused from another table are done already), side by side
+    jobs = [
+        {**row, "seed": seed, "sizes": sizes}
+        for row, have in zip(rows, reused, strict=True)
+        for seed in range(len(have), runs)
+    ]
+    trained = iter(run_jobs(train_run, jobs, desc=desc, progress=progress))
+    for row, have in zip(rows, reused, strict=True):
+        have.extend(next(trained) for _ in range(len(have), runs))
         out.add(row, have)
-    finish(bar)
     table = pd.DataFrame(
         [
             {**row, "run": i, "final": r.final, "greedy": r.greedy, "seconds": r.info["seconds"]}

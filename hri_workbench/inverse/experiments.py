@@ -30,6 +30,7 @@ from collections.abc import Sequence
 from tqdm.auto import tqdm
 
 from ..data.faces import fold_indices, identity_folds, render_heads
+from ..parallel import run_jobs
 from .methods import FitResult, Setup, fit_predict, run_methods
 from .protocol import fold_protocol, split_train_val_test, subsample
 from .sizes import Chapter4Sizes
@@ -68,6 +69,8 @@ __all__ = [
     "split_train_val_test",
     "subsample",
     "summary_table",
+    "table_4_1_run",
+    "table_4_2_cell",
     "table_4_2_data",
 ]
 
@@ -88,6 +91,26 @@ def _table_4_1_split(method: str, run: int, split, protocol: dict | None):
     return protocol["folds"][fold], ("fold", fold), {"run": run, "fold": fold}
 
 
+def table_4_1_run(
+    heads, setup: Setup, methods: Sequence[str], run: int, protocol: dict | None
+) -> list[FitResult]:
+    """Every method of Table 4.1 in run ``run`` (one split, or the protocol's folds).
+
+    The methods of a run share their features (``setup``'s cache); only VGG-IR-FT keeps its
+    model.
+    """
+    split = split_train_val_test(heads, seed=run) if protocol is None else None
+    results = []
+    for m in methods:
+        parts, key, info = _table_4_1_split(m, run, split, protocol)
+        r = fit_predict(m, *parts, setup, seed=run, split_key=key, info=info)
+        if m != "VGG-IR-FT":
+            r.model = None
+        results.append(r)
+    setup._features.clear()
+    return results
+
+
 def run_table_4_1(
     heads, setup: Setup, methods: Sequence[str] = METHODS, *, progress: bool = True
 ) -> list[FitResult]:
@@ -97,25 +120,23 @@ def run_table_4_1(
     method sees the same split, so that all the methods' errors are paired. With folds, the
     fold protocol (:func:`~.protocol.fold_protocol`) picks the best fold for the HOG methods and
     the median fold for the others (the mean pose included), and the runs differ by their seeds
-    only. Only VGG-IR-FT keeps its model (for its training history).
+    only. Only VGG-IR-FT keeps its model (for its training history). The runs are independent
+    and run side by side (:func:`hri_workbench.parallel.run_jobs`).
     """
     s = setup.sizes
     protocol = fold_protocol(heads, s.folds, seed=0, progress=progress) if s.folds else None
-    results = []
-    bar = _bar(s.runs * len(methods), "Table 4.1", progress)
-    for run in range(s.runs):
-        split = split_train_val_test(heads, seed=run) if protocol is None else None
-        for m in methods:
-            parts, key, info = _table_4_1_split(m, run, split, protocol)
-            bar.set_postfix(method=m, run=run)
-            r = fit_predict(m, *parts, setup, seed=run, split_key=key, info=info)
-            if m != "VGG-IR-FT":
-                r.model = None
-            results.append(r)
-            bar.update(1)
-        setup._features.clear()
-    bar.close()
-    return results
+    jobs = [
+        {
+            "heads": heads,
+            "setup": setup,
+            "methods": tuple(methods),
+            "run": run,
+            "protocol": protocol,
+        }
+        for run in range(s.runs)
+    ]
+    runs = run_jobs(table_4_1_run, jobs, desc="Table 4.1 (runs)", progress=progress)
+    return [r for results in runs for r in results]
 
 
 def table_4_2_data(name: str, sizes: Chapter4Sizes, image_size: int, n_images: int | None = None):
@@ -149,27 +170,26 @@ def run_table_4_2(
     people with seed r and seeds the model with r.
     """
     s = setup.sizes
-    results = []
-    bar = _bar(len(datasets) * len(s.k_values) * s.k_runs, "Table 4.2", progress)
-    for name in datasets:
-        data = table_4_2_data(name, s, image_size)
-        for run in range(s.k_runs):
-            parts = split_train_val_test(data, seed=run)
-            for k in s.k_values:
-                bar.set_postfix(dataset=name, K=k, run=run)
-                r = fit_predict(
-                    "VGG-IR-FT",
-                    *parts,
-                    setup,
-                    seed=run,
-                    n_components=k,
-                    info={"dataset": name, "K": k, "run": run},
-                )
-                r.model = None
-                results.append(r)
-                bar.update(1)
-    bar.close()
-    return results
+    for name in datasets:  # rendered (and cached) once, here, before the fits load them
+        table_4_2_data(name, s, image_size)
+    jobs = [
+        {"name": name, "run": run, "k": k, "setup": setup, "image_size": image_size}
+        for name in datasets
+        for run in range(s.k_runs)
+        for k in s.k_values
+    ]
+    return run_jobs(table_4_2_cell, jobs, desc="Table 4.2", progress=progress)
+
+
+def table_4_2_cell(name: str, run: int, k: int, setup: Setup, image_size: int) -> FitResult:
+    """The proposal with K = ``k`` on data set ``name``, run ``run`` (one cell of Table 4.2)."""
+    parts = split_train_val_test(table_4_2_data(name, setup.sizes, image_size), seed=run)
+    r = fit_predict(
+        "VGG-IR-FT", *parts, setup, seed=run, n_components=k,
+        info={"dataset": name, "K": k, "run": run},
+    )  # fmt: skip
+    r.model = None
+    return r
 
 
 def _table_4_4_data(heads, sizes: Chapter4Sizes, image_size: int | None, done):

@@ -31,9 +31,9 @@ from copy import copy
 import numpy as np
 import pandas as pd
 import torch
-from tqdm.auto import tqdm
 
 from ..data.faces import fold_indices, identity_folds, identity_split, landmark_mirror_targets
+from ..parallel import run_jobs
 from ..regression.gum import GaussianUniformMixture
 from ..regression.metrics import landmark_failure_rate, outlier_precision_recall
 from ..regression.training import PrefixFeatures
@@ -55,6 +55,7 @@ __all__ = [
     "Net",
     "RobustFit",
     "detection_masks",
+    "figure_5_8_cells",
     "figure_5_8_split",
     "fit_robust",
     "landmark_mirror_weights",
@@ -62,6 +63,7 @@ __all__ = [
     "run_figure_5_8",
     "run_table_5_4",
     "subset",
+    "table_5_4_fold",
 ]
 
 
@@ -152,14 +154,46 @@ def run_figure_5_8(
         ``train_labels`` (N_train, 10) the fit was trained on.
     """
     train, val, test = figure_5_8_split(faces, seed)
-    size = faces.image_size
-    pre_train = net_spec.prefix(train.images, mirror=True)
-    pre_val = net_spec.prefix(val.images, mirror=False)
-    pre_test = net_spec.prefix(test.images, mirror=False)
-    rows, fits = [], {}
-    clean = {}  # at rate 0 every type leaves the labels as they are: L2 and Biweight train once
+    prefixes = {
+        "train": net_spec.prefix(train.images, mirror=True),
+        "val": net_spec.prefix(val.images, mirror=False),
+        "test": net_spec.prefix(test.images, mirror=False),
+    }
     cells = [(t, r) for t in sizes.outlier_types for r in sizes.rates]
-    for i, (kind, rate) in enumerate(tqdm(cells, desc="Fig. 5.8", disable=not progress)):
+    # at rate 0 every type leaves the labels as they are, so L2 and Biweight train once there:
+    # the rate-0 cells are one job; every other cell is a job of its own, side by side
+    clean = [i for i, (_, rate) in enumerate(cells) if rate == 0]
+    groups = ([clean] if clean else []) + [[i] for i in range(len(cells)) if i not in clean]
+    shared = {"net_spec": net_spec, "parts": (train, val, test), "prefixes": prefixes}
+    jobs = [
+        {**shared, "cells": [(i, *cells[i]) for i in group], "sizes": sizes, "seed": seed}
+        for group in groups
+    ]
+    done = {}
+    for result in run_jobs(figure_5_8_cells, jobs, desc="Fig. 5.8", progress=progress):
+        done.update(result)
+    rows, fits = [], {}
+    for i in range(len(cells)):
+        for row, f in done[i]:
+            rows.append(row)
+            fits[(row["type"], row["rate"], f.method)] = f
+    return pd.DataFrame(rows), fits
+
+
+def figure_5_8_cells(net_spec: Net, parts, prefixes: dict, cells, sizes: Chapter5Sizes, seed: int):
+    """Fig. 5.8's (type, rate) ``cells`` ((index, type, rate) triples), one after the other.
+
+    Returns
+    -------
+    dict
+        By cell index: the (row, fit) pairs of L2, Biweight and DeepGUM. Cells of rate 0 share
+        their L2 and Biweight fits (the labels are the same).
+    """
+    train, val, test = parts
+    size = train.image_size
+    clean = {}
+    out = {}
+    for i, kind, rate in cells:
         y_tr, mask = corrupt(kind, train.landmarks, rate, size, seed=seed + 10 * i)
         y_va, _ = corrupt(kind, val.landmarks, rate, size, seed=seed + 10 * i + 1)
         gran = GRANULARITY[kind]
@@ -167,9 +201,9 @@ def run_figure_5_8(
         labels = y_tr.reshape(len(train), -1)
         group = _fit_all(
             net_spec,
-            (pre_train, labels),
-            (pre_val, y_va.reshape(len(val), -1)),
-            pre_test,
+            (prefixes["train"], labels),
+            (prefixes["val"], y_va.reshape(len(val), -1)),
+            prefixes["test"],
             sizes,
             seed,
             {"type": kind, "rate": rate},
@@ -178,11 +212,11 @@ def run_figure_5_8(
             mirror_weights=landmark_mirror_weights if gran == "landmark" else None,
             reuse=clean if rate == 0 else None,
         )
+        out[i] = []
         for f in group:
-            rows.append(_figure_5_8_row(f, kind, rate, gran, truth, test))
             f.info["train_labels"] = labels
-            fits[(kind, rate, f.method)] = f
-    return pd.DataFrame(rows), fits
+            out[i].append((_figure_5_8_row(f, kind, rate, gran, truth, test), f))
+    return out
 
 
 def residual_mixture(fit: RobustFit, train_faces, kind: str, rate: float, seed: int = 1):
@@ -264,24 +298,43 @@ def run_table_5_4(
     )
     noisy = noisy[:, None]
     pre_all = net_spec.prefix(heads.images, mirror=True)
-    rows, fits = [], {}
     groups = identity_folds(heads, sizes.folds, seed=seed)
-    for fold, people in enumerate(tqdm(groups, desc="Table 5.4 folds", disable=not progress)):
-        tr, va, te = fold_indices(heads.identity, people, seed + fold)
-        group = _fit_all(
-            net_spec,
-            (subset(pre_all, tr), noisy[tr]),
-            (subset(pre_all, va), noisy[va]),
-            PrefixFeatures(pre_all.features[torch.as_tensor(te)]),
-            sizes,
-            seed + fold,
-            {"fold": fold},
-            granularity="image",
-            mirror_targets=lambda t: -t,  # a mirrored head has the opposite yaw
-        )
-        for f in group:
-            err = np.abs(f.predictions[:, 0] - yaw[te, 0])
-            rows.append(_table_5_4_row(f, fold, err, mask[tr]))
-            f.info.update(errors=err, test_rows=te, train_rows=tr, train_outliers=mask[tr])
-            fits[(fold, f.method)] = f
+    shared = {"net_spec": net_spec, "heads": heads, "pre_all": pre_all, "sizes": sizes}
+    jobs = [
+        {**shared, "fold": fold, "people": people, "noisy": noisy, "mask": mask, "seed": seed}
+        for fold, people in enumerate(groups)
+    ]
+    rows, fits = [], {}
+    for result in run_jobs(table_5_4_fold, jobs, desc="Table 5.4 folds", progress=progress):
+        for row, f in result:
+            rows.append(row)
+            fits[(row["fold"], f.method)] = f
     return pd.DataFrame(rows), fits
+
+
+def _opposite_yaw(targets):
+    """``mirror_targets`` of yaw: a mirrored head has the opposite yaw."""
+    return -targets
+
+
+def table_5_4_fold(net_spec: Net, heads, pre_all, sizes, fold, people, noisy, mask, seed):
+    """One fold of Table 5.4: L2, Biweight and DeepGUM, their rows and fits."""
+    yaw = heads.pose[:, 1:2].astype(np.float64)
+    tr, va, te = fold_indices(heads.identity, people, seed + fold)
+    group = _fit_all(
+        net_spec,
+        (subset(pre_all, tr), noisy[tr]),
+        (subset(pre_all, va), noisy[va]),
+        PrefixFeatures(pre_all.features[torch.as_tensor(te)]),
+        sizes,
+        seed + fold,
+        {"fold": fold},
+        granularity="image",
+        mirror_targets=_opposite_yaw,
+    )
+    out = []
+    for f in group:
+        err = np.abs(f.predictions[:, 0] - yaw[te, 0])
+        f.info.update(errors=err, test_rows=te, train_rows=tr, train_outliers=mask[tr])
+        out.append((_table_5_4_row(f, fold, err, mask[tr]), f))
+    return out
