@@ -21,7 +21,7 @@ __all__ = ["Profile", "__version__", "profile", "seed_everything"]
 # for dir(): the shared modules and the chapter folders
 _SUBMODULES = {
     *("cli", "notebooks", "paths", "profiles", "reports", "stats", "validation", "widgets"),
-    *("data", "regression", "activity", "gaze", "inverse", "robust"),
+    *("data", "regression", "activity", "gaze", "inverse", "robust", "analysis"),
 }
 
 if TYPE_CHECKING:  # pragma: no cover

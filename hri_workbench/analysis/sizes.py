@@ -1,0 +1,126 @@
+"""Experiment sizes of notebook 06 per profile (DESIGN §3): ``hw.profile().analysis``.
+
+The backbone (width, VGG-16-BN, image side) and the pretext pretraining that stands in for
+ImageNet come from the regression core's sizes, ``hw.profile().regression``; what is set here is
+what chapter 6 adds: the three problems' sizes, the protocol of §6.5 and the study's grid.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..profiles import register_sizes
+
+__all__ = ["AnalysisSizes"]
+
+
+@dataclass(frozen=True)
+class AnalysisSizes:
+    """Sizes of notebook 06 (``hw.profile().analysis``).
+
+    Attributes
+    ----------
+    biwi_images, biwi_identities : int
+        The Biwi-like head-pose set (§6.2.2; Biwi: 15 000 images of 20 people).
+    fld_images, fld_identities : int
+        The FLD-like face crops (§6.2.2; LFW + NET: 13 466 faces).
+    parse_images : int
+        The Parse-like body-pose set (§6.2.2; Parse: 305 images, augmented by rotations).
+    test_share : float
+        Share of the people (images, for Parse) held out for test.
+    val_share, fld_val_share : float
+        Share of the training people kept for validation: 20 %, 26 % for FLD (§6.5).
+    max_epochs : int
+        Upper bound of a training with early stopping (§6.5 gives none; the authors' code
+        trains at most 50 epochs, as §6.3.1 does).
+    patience : int
+        Early stopping, §6.5: "a patience equal to four epochs".
+    curve_epochs : int
+        Epochs of the fixed-length trainings of §6.3 (Figs. 6.1, 6.2; the thesis: 50).
+    batch_size_vgg, batch_size_resnet : int
+        Mini-batch sizes chosen in §6.3.2: 128 for VGG-16 and 64 for ResNet-50.
+    runs : int
+        Trainings per configuration (seeds): 5 in §6.9, fewer in the small profiles.
+    curve_runs : int
+        Trainings per optimizer and batch size for Figs. 6.1–6.2 (§6.3.1: three).
+    grid : str
+        The study grid of this profile (``hri_workbench/study/grids/<grid>.toml``).
+    """
+
+    biwi_images: int
+    biwi_identities: int
+    fld_images: int
+    fld_identities: int
+    parse_images: int
+    test_share: float
+    val_share: float
+    fld_val_share: float
+    max_epochs: int
+    patience: int
+    curve_epochs: int
+    batch_size_vgg: int
+    batch_size_resnet: int
+    runs: int
+    curve_runs: int
+    grid: str
+
+
+register_sizes(
+    "analysis",
+    {
+        "ci": AnalysisSizes(
+            biwi_images=240,
+            biwi_identities=10,
+            fld_images=240,
+            fld_identities=10,
+            parse_images=120,
+            test_share=0.2,
+            val_share=0.2,
+            fld_val_share=0.26,
+            max_epochs=2,
+            patience=4,
+            curve_epochs=2,
+            batch_size_vgg=128,
+            batch_size_resnet=64,
+            runs=1,
+            curve_runs=1,
+            grid="analysis-ci",
+        ),
+        "class": AnalysisSizes(
+            biwi_images=1200,
+            biwi_identities=20,
+            fld_images=1200,
+            fld_identities=30,
+            parse_images=305,
+            test_share=0.2,
+            val_share=0.2,
+            fld_val_share=0.26,
+            max_epochs=12,
+            patience=4,
+            curve_epochs=8,
+            batch_size_vgg=128,
+            batch_size_resnet=64,
+            runs=2,
+            curve_runs=1,
+            grid="analysis-class",
+        ),
+        "full": AnalysisSizes(
+            biwi_images=15_000,
+            biwi_identities=20,
+            fld_images=13_466,
+            fld_identities=200,
+            parse_images=305,
+            test_share=0.2,
+            val_share=0.2,
+            fld_val_share=0.26,
+            max_epochs=50,
+            patience=4,
+            curve_epochs=50,
+            batch_size_vgg=128,
+            batch_size_resnet=64,
+            runs=5,
+            curve_runs=3,
+            grid="analysis-full",
+        ),
+    },
+)

@@ -1,0 +1,343 @@
+"""Tables 6.2–6.13 and Fig. 6.4's data, built from the study's store of runs.
+
+Every table of §6.5–6.6 compares the variants of one factor around the baseline of Table 6.1,
+per network and problem: for each variant, the 95 % interval of the median test MAE with the
+marks of §6.4.1 (``hw.stats.compare``: one-sided Wilcoxon tests between every pair, Holm's
+correction, stars for the significantly best, circles for the significantly worst) and the
+intervals of the median train, validation and test MSE.
+
+**How the runs are pooled.** A configuration runs with several seeds, all on the same test
+images. The per-sample errors of its runs are concatenated in the order of the seeds, so that
+sample *i* of seed *s* of one variant is paired with sample *i* of seed *s* of another: the
+Wilcoxon test is then on N_test × runs pairs, and the interval of the median is over the same
+pooled errors. Only the seeds that every compared variant has are used.
+
+A run's configuration writes every factor out (the grids do); a factor that a stored
+configuration lacks counts as the baseline's value, so a hand-written grid that leaves the
+baseline implicit is read the same way.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from ..stats import compare, median_ci
+from .preprocessing import LABELS
+from .problems import BASELINE_PREPROCESSING, PROBLEMS
+from .runs import BASELINE_VARIANT
+
+__all__ = [
+    "FACTOR_TABLES",
+    "NETWORK_NAMES",
+    "TableSpec",
+    "compare_factor",
+    "figure_6_4_data",
+    "layout",
+    "select_runs",
+]
+
+RUN_NAME = "analysis.deep_regression"
+NETWORK_NAMES = {"vgg16": "VGG-16", "resnet50": "ResNet-50"}
+_FACTORS = (*BASELINE_VARIANT["vgg16"], "mirror", "preprocessing")
+_COLUMNS = ("MAE test", "MSE train", "MSE valid", "MSE test")
+
+_PARSE_PRE = ("squash-muPad", "squash-0Pad", "keep-muPad", "keep-0Pad", "120x80")
+_BIWI_PRE = ("128-muPad", "128-Re", "128-0Pad", "64-muPad", "64-Re", "64-0Pad", "224")
+_FLD_PRE = ("eps-0", "eps-5", "eps-15", "eps-50")
+
+
+@dataclass(frozen=True)
+class TableSpec:
+    """One factor table of §6.5–6.6: the factor and its variants per network, in print order."""
+
+    name: str
+    factor: str
+    variants: dict[str, tuple]
+    common_space: bool = False
+
+    def variants_for(self, network: str, problem: str) -> tuple:
+        """The variants of ``network`` on ``problem`` (pre-processing differs per problem)."""
+        values = self.variants.get(network, ())
+        if self.factor == "preprocessing":
+            return tuple(v for v in values if v in _PREPROCESSING_OF[problem])
+        return values
+
+
+_PREPROCESSING_OF = {"biwi": _BIWI_PRE, "fld": _FLD_PRE, "parse": _PARSE_PRE}
+_ALL_PRE = (*_BIWI_PRE, *_FLD_PRE, *_PARSE_PRE)
+
+#: Tables 6.2–6.10: the factor each varies, and its variants per network in the thesis's order.
+FACTOR_TABLES: dict[str, TableSpec] = {
+    spec.name: spec
+    for spec in (
+        TableSpec(
+            "table_6_2", "batch_norm", {"vgg16": ("none", "BN", "BNB"), "resnet50": ("none", "BN")}
+        ),
+        TableSpec("table_6_3", "dropout", {"vgg16": ("00", "01", "10", "11")}),
+        TableSpec("table_6_4", "finetune_from", {"vgg16": ("FC1", "CB5", "CB4", "CB3")}),
+        TableSpec("table_6_5", "finetune_from", {"resnet50": ("CB5", "CB4", "CB3", "CB2")}),
+        TableSpec("table_6_6", "regress_from", {"vgg16": ("FC2", "FC1", "CB5")}),
+        TableSpec("table_6_7", "regress_from", {"resnet50": ("GAP", "CB5")}),
+        TableSpec(
+            "table_6_8",
+            "pooling",
+            {"vgg16": ("gmp", "gap", "flatten"), "resnet50": ("gmp", "gap")},
+        ),
+        TableSpec("table_6_9", "mirror", {"vgg16": (True, False), "resnet50": (True, False)}),
+        TableSpec(
+            "table_6_10",
+            "preprocessing",
+            {"vgg16": _ALL_PRE, "resnet50": _ALL_PRE},
+            common_space=True,
+        ),
+    )
+}
+
+
+def _baseline(network: str, problem: str) -> dict:
+    return {
+        **BASELINE_VARIANT[network],
+        "mirror": True,
+        "preprocessing": BASELINE_PREPROCESSING[problem],
+    }
+
+
+def _column(results: pd.DataFrame, name: str) -> pd.Series | None:
+    for col in (name, f"config.{name}"):
+        if col in results.columns:
+            return results[col]
+    return None
+
+
+def select_runs(
+    results: pd.DataFrame, network: str, problem: str, factor: str, value
+) -> pd.DataFrame:
+    """The finished runs of ``network`` on ``problem`` with ``factor = value``, all else baseline.
+
+    Runs with early stopping only (the fixed-length trainings of §6.3 are for Figs. 6.1–6.2),
+    with the optimizer and batch size of §6.3 (none written, or the network's).
+    """
+    rows = results
+    if "run" in rows.columns:
+        rows = rows[rows["run"] == RUN_NAME]
+    keep = (_column(rows, "network") == network) & (_column(rows, "problem") == problem)
+    wanted = {**_baseline(network, problem), factor: value}
+    for key, target in wanted.items():
+        col = _column(rows, key)
+        base = _baseline(network, problem)[key]
+        if col is None:
+            keep &= target == base
+            continue
+        filled = col.where(col.notna(), base) if target == base else col
+        keep &= filled.astype(object) == target
+    for key in ("optimizer", "batch_size"):
+        col = _column(rows, key)
+        if col is not None:
+            keep &= col.isna()
+    early = _column(rows, "early_stopping")
+    if early is not None:
+        keep &= early.isna() | early.isin([True])
+    return rows[keep]
+
+
+def _pooled(runs: pd.DataFrame, arrays: Callable, seeds: list, name: str) -> np.ndarray:
+    by_seed = dict(zip(runs["seed"], runs["key"], strict=True))
+    return np.concatenate([np.asarray(arrays(by_seed[s])[name], float).ravel() for s in seeds])
+
+
+def _interval_row(pooled: dict[str, np.ndarray]) -> dict:
+    row = {}
+    for part, label in (("train", "MSE train"), ("val", "MSE valid"), ("test", "MSE test")):
+        ci = median_ci(pooled[part])
+        row[f"{label} low"], row[f"{label} high"] = ci.low, ci.high
+    return row
+
+
+def compare_factor(store, spec: TableSpec, profile: str | None = None) -> pd.DataFrame:
+    """One factor table in long form: a row per (network, problem, variant) that has runs.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``network``, ``problem``, ``variant``, ``runs``, ``n``, ``median``, ``ci_low``,
+        ``ci_high``, ``mark``, ``group`` (of :func:`hri_workbench.stats.compare`), and
+        ``MSE train low`` … ``MSE test high``.
+    """
+    results = _profile_rows(store.results(), profile)
+    suffix = "_common" if spec.common_space else ""
+    rows = []
+    for network in spec.variants:
+        for problem in PROBLEMS:
+            found = {}
+            for value in spec.variants_for(network, problem):
+                runs = select_runs(results, network, problem, spec.factor, value)
+                if len(runs):
+                    found[value] = runs.drop_duplicates("seed")
+            if not found:
+                continue
+            seeds = sorted(set.intersection(*(set(r["seed"]) for r in found.values())))
+            if not seeds:
+                continue
+            pooled = {
+                v: {
+                    "ae": _pooled(r, store.arrays, seeds, f"test_ae{suffix}"),
+                    **{p: _pooled(r, store.arrays, seeds, f"{p}_se{suffix}") for p in _PARTS},
+                }
+                for v, r in found.items()
+            }
+            rows += _compare_rows(network, problem, pooled, len(seeds))
+    return pd.DataFrame(rows)
+
+
+_PARTS = ("train", "val", "test")
+
+
+def _compare_rows(network: str, problem: str, pooled: dict, n_runs: int) -> list[dict]:
+    names = [str(v) for v in pooled]
+    if len(pooled) >= 2:
+        table = compare({n: p["ae"] for n, p in zip(names, pooled.values(), strict=True)})
+    else:
+        ci = median_ci(next(iter(pooled.values()))["ae"])
+        only = next(iter(pooled.values()))["ae"]
+        table = pd.DataFrame(
+            {"n": [only.size], "median": [np.median(only)], "ci_low": [ci.low]}
+            | {"ci_high": [ci.high], "mark": [""], "group": [""]},
+            index=names,
+        )
+    out = []
+    for value, name in zip(pooled, names, strict=True):
+        r = table.loc[name]
+        out.append(
+            {
+                "network": network,
+                "problem": problem,
+                "variant": value,
+                "runs": n_runs,
+                "n": int(r["n"]),
+                "median": float(r["median"]),
+                "ci_low": float(r["ci_low"]),
+                "ci_high": float(r["ci_high"]),
+                "mark": r["mark"],
+                "group": r["group"],
+                **_interval_row(pooled[value]),
+            }
+        )
+    return out
+
+
+def _profile_rows(results: pd.DataFrame, profile: str | None) -> pd.DataFrame:
+    if profile is None or results.empty:
+        return results
+    col = _column(results, "profile")
+    if "config.profile" in results.columns:
+        col = results["config.profile"]
+    return results if col is None else results[col == profile]
+
+
+def _cell(low: float, high: float, mark: str = "") -> str:
+    if np.isnan(low):
+        return "-"
+    digits = 1 if high >= 100 else 2
+    return f"[{low:.{digits}f} {high:.{digits}f}]{mark}"
+
+
+def _variant_label(factor: str, value) -> str:
+    if factor == "mirror":
+        return "yes" if value else "no"
+    return LABELS.get(str(value), str(value))
+
+
+def layout(long: pd.DataFrame, spec: TableSpec) -> pd.DataFrame:
+    """The long form in the thesis's layout: (problem, variant) × (network, column), text cells."""
+    rows = {}
+    networks = [NETWORK_NAMES[n] for n in spec.variants]
+    for problem in PROBLEMS:
+        order = list(dict.fromkeys(v for n in spec.variants for v in spec.variants_for(n, problem)))
+        for value in order:
+            cells = {}
+            for network in spec.variants:
+                hit = (
+                    long[
+                        (long["network"] == network)
+                        & (long["problem"] == problem)
+                        & (long["variant"].astype(object) == value)
+                    ]
+                    if len(long)
+                    else long
+                )
+                for col in _COLUMNS:
+                    cells[(NETWORK_NAMES[network], col)] = "-" if not len(hit) else _text(hit, col)
+            if any(c != "-" for c in cells.values()):
+                rows[(problem, _variant_label(spec.factor, value))] = cells
+    columns = pd.MultiIndex.from_product([networks, list(_COLUMNS)], names=["network", "column"])
+    frame = pd.DataFrame.from_dict(rows, orient="index").reindex(columns=columns)
+    frame.index = pd.MultiIndex.from_tuples(list(rows), names=["problem", "variant"])
+    return frame.fillna("-")
+
+
+def _text(hit: pd.DataFrame, col: str) -> str:
+    r = hit.iloc[0]
+    if col == "MAE test":
+        return _cell(r["ci_low"], r["ci_high"], r["mark"])
+    return _cell(r[f"{col} low"], r[f"{col} high"])
+
+
+def figure_6_4_data(store, profile: str | None = None) -> pd.DataFrame:
+    """Fig. 6.4: the best minus the worst median run of each factor, per problem and network.
+
+    The problem's own metric (Biwi: MAE in degrees; FLD: failure rate in %; Parse: strict PCP in
+    %) of every run; its median over the runs of each configuration; then the largest minus the
+    smallest median over the variants of the factor (§6.8). As in the thesis, batch
+    normalisation, mirroring and ResNet-50's fine-tuning from CB⁵ are left out: they are the
+    "unequivocal cases".
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``problem``, ``factor`` (FT, RL, PL, DO, Data), ``network``, ``improvement``,
+        ``best``, ``worst``, ``configurations``.
+    """
+    results = _profile_rows(store.results(), profile)
+    factors = {"FT": "finetune_from", "RL": "regress_from", "PL": "pooling", "DO": "dropout"}
+    factors["Data"] = "preprocessing"
+    rows = []
+    for problem in PROBLEMS:
+        for label, factor in factors.items():
+            for network in ("vgg16", "resnet50"):
+                values = _factor_values(factor, network, problem)
+                medians = {}
+                for value in values:
+                    runs = select_runs(results, network, problem, factor, value)
+                    if len(runs) and "metric_test" in runs:
+                        medians[value] = float(np.median(runs["metric_test"]))
+                if len(medians) < 2:
+                    continue
+                higher_better = problem == "parse"
+                best = (max if higher_better else min)(medians, key=medians.get)
+                worst = (min if higher_better else max)(medians, key=medians.get)
+                rows.append(
+                    {
+                        "problem": problem,
+                        "factor": label,
+                        "network": NETWORK_NAMES[network],
+                        "improvement": abs(medians[best] - medians[worst]),
+                        "best": _variant_label(factor, best),
+                        "worst": _variant_label(factor, worst),
+                        "configurations": len(medians),
+                    }
+                )
+    return pd.DataFrame(rows)
+
+
+def _factor_values(factor: str, network: str, problem: str) -> tuple:
+    for spec in FACTOR_TABLES.values():
+        if spec.factor == factor and network in spec.variants:
+            values = spec.variants_for(network, problem)
+            if factor == "finetune_from" and network == "resnet50":
+                values = tuple(v for v in values if v != "CB5")  # §6.8: left out
+            return values
+    return ()

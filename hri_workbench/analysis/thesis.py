@@ -1,0 +1,325 @@
+"""The thesis's chapter-6 numbers and the claims notebook 06 checks against its run.
+
+The tables as printed are in :mod:`.thesis_tables` (re-exported here). :func:`claims` turns the
+conclusions of §6.5–6.8 into :class:`hri_workbench.reports.Claim` rows, one per network and
+problem the run measured: the thesis's intervals beside ours, and whether the conclusion holds
+here. A conclusion about a *best* variant holds when that variant's median test MAE is the
+lowest of its table (for a *significant* one, when it carries the stars of §6.4.1); about a
+*safest* variant, when no other variant is significantly better and it is not circled.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+import pandas as pd
+
+from ..reports import Claim
+from .thesis_tables import MSE_COLUMNS, PUBLISHED, THESIS_TABLES, interval, thesis_table
+
+__all__ = ["MSE_COLUMNS", "PUBLISHED", "THESIS_TABLES", "claims", "interval", "thesis_table"]
+
+_NETWORK_NAMES = {"vgg16": "VGG-16", "resnet50": "ResNet-50"}
+_PROBLEM_NAMES = {"biwi": "Biwi", "fld": "FLD", "parse": "Parse"}
+NOT_MEASURED = "not run in this profile"
+
+
+def _thesis_key(value) -> str:
+    if isinstance(value, bool | np.bool_):
+        return "yes" if value else "no"
+    return str(value)
+
+
+def _thesis_cell(table: str, network: str, problem: str, value) -> str:
+    frame = THESIS_TABLES[table]
+    try:
+        return frame.loc[(problem, _thesis_key(value)), (_NETWORK_NAMES[network], "MAE test")]
+    except KeyError:
+        return "-"
+
+
+def _ours(long: pd.DataFrame | None, network: str, problem: str, value) -> pd.Series | None:
+    if long is None or long.empty:
+        return None
+    hit = long[
+        (long["network"] == network)
+        & (long["problem"] == problem)
+        & (long["variant"].astype(object) == value)
+    ]
+    return None if hit.empty else hit.iloc[0]
+
+
+def _ours_cell(row: pd.Series | None) -> str:
+    if row is None:
+        return NOT_MEASURED
+    return f"[{row['ci_low']:.2f} {row['ci_high']:.2f}]{row['mark']}"
+
+
+def _group(long, network, problem) -> pd.DataFrame | None:
+    if long is None or long.empty:
+        return None
+    hit = long[(long["network"] == network) & (long["problem"] == problem)]
+    return None if len(hit) < 2 else hit
+
+
+def _beats(table, long, network, problem, a, b, text) -> Claim:
+    """Claim that variant ``a`` has a lower median test MAE than ``b``."""
+    ra, rb = _ours(long, network, problem, a), _ours(long, network, problem, b)
+    thesis = (
+        f"{_thesis_cell(table, network, problem, a)} vs {_thesis_cell(table, network, problem, b)}"
+    )
+    if ra is None or rb is None:
+        return Claim(text, thesis, NOT_MEASURED, None)
+    return Claim(
+        text, thesis, f"{_ours_cell(ra)} vs {_ours_cell(rb)}", bool(ra["median"] < rb["median"])
+    )
+
+
+def _extreme(table, long, network, problem, value, text, *, best: bool) -> Claim:
+    """Claim that ``value`` has the lowest (``best``) or highest median test MAE of its group."""
+    thesis = _thesis_cell(table, network, problem, value)
+    group = _group(long, network, problem)
+    row = _ours(long, network, problem, value)
+    if group is None or row is None:
+        return Claim(text, thesis, NOT_MEASURED, None)
+    target = group["median"].min() if best else group["median"].max()
+    return Claim(text, thesis, _ours_cell(row), bool(row["median"] == target))
+
+
+def _safest(table, long, network, problem, value, text) -> Claim:
+    """Claim that ``value`` is never significantly beaten nor circled (§6.5.2's "safest")."""
+    thesis = _thesis_cell(table, network, problem, value)
+    group = _group(long, network, problem)
+    row = _ours(long, network, problem, value)
+    if group is None or row is None:
+        return Claim(text, thesis, NOT_MEASURED, None)
+    starred = group["mark"].str.contains(r"\*", regex=True)
+    holds = ("*" in row["mark"] or not starred.any()) and "°" not in row["mark"]
+    return Claim(text, thesis, _ours_cell(row), bool(holds))
+
+
+def _not_starred(table, long, network, problem, value, text) -> Claim:
+    thesis = _thesis_cell(table, network, problem, value)
+    row = _ours(long, network, problem, value)
+    if row is None or _group(long, network, problem) is None:
+        return Claim(text, thesis, NOT_MEASURED, None)
+    return Claim(text, thesis, _ours_cell(row), "*" not in row["mark"])
+
+
+def _per_problem(problems, make) -> list[Claim]:
+    return [make(p, _PROBLEM_NAMES[p]) for p in problems]
+
+
+def _network_variant_claims(m: Mapping[str, pd.DataFrame], problems) -> list[Claim]:
+    t2, t3, t4, t5, t6 = (m.get(f"table_6_{k}") for k in (2, 3, 4, 5, 6))
+    out = []
+    out += _per_problem(
+        problems,
+        lambda p, P: _beats(
+            "table_6_2",
+            t2,
+            "vgg16",
+            p,
+            "BN",
+            "none",
+            f"Table 6.2, {P}: BN before REG helps VGG-16 (BN below B̄N)",
+        ),
+    )
+    out += _per_problem(
+        problems,
+        lambda p, P: _beats(
+            "table_6_2",
+            t2,
+            "vgg16",
+            p,
+            "BN",
+            "BNB",
+            f"Table 6.2, {P}: BN after the activation beats BNB for VGG-16",
+        ),
+    )
+    out += _per_problem(
+        problems,
+        lambda p, P: _not_starred(
+            "table_6_2",
+            t2,
+            "resnet50",
+            p,
+            "BN",
+            f"Table 6.2, {P}: BN does not significantly help ResNet-50 (no stars)",
+        ),
+    )
+    out += _per_problem(
+        problems,
+        lambda p, P: _safest(
+            "table_6_3",
+            t3,
+            "vgg16",
+            p,
+            "11",
+            f"Table 6.3, {P}: 11-DO is the safest dropout (never significantly beaten)",
+        ),
+    )
+    out.append(
+        _extreme(
+            "table_6_3",
+            t3,
+            "vgg16",
+            "biwi",
+            "00",
+            "Table 6.3, Biwi: 00-DO is the worst dropout",
+            best=False,
+        )
+    )
+    out += _per_problem(
+        problems,
+        lambda p, P: _extreme(
+            "table_6_4",
+            t4,
+            "vgg16",
+            p,
+            "CB5",
+            f"Table 6.4, {P}: fine-tuning VGG-16 from CB5 is best",
+            best=True,
+        ),
+    )
+    out += _per_problem(
+        problems,
+        lambda p, P: _extreme(
+            "table_6_5",
+            t5,
+            "resnet50",
+            p,
+            "CB5",
+            f"Table 6.5, {P}: fine-tuning ResNet-50 from CB5 only is worst",
+            best=False,
+        ),
+    )
+    out += _per_problem(
+        problems,
+        lambda p, P: _extreme(
+            "table_6_6",
+            t6,
+            "vgg16",
+            p,
+            "FC2",
+            f"Table 6.6, {P}: regressing VGG-16 from FC2 is best",
+            best=True,
+        ),
+    )
+    return out
+
+
+def _preprocessing_claims(m: Mapping[str, pd.DataFrame], problems) -> list[Claim]:
+    t9, t10 = m.get("table_6_9"), m.get("table_6_10")
+    out = []
+    for network in ("vgg16", "resnet50"):
+        N = _NETWORK_NAMES[network]
+        out += _per_problem(
+            problems,
+            lambda p, P, n=network, N=N: _beats(
+                "table_6_9",
+                t9,
+                n,
+                p,
+                True,
+                False,
+                f"Table 6.9, {P}: mirroring the training images helps {N}",
+            ),
+        )
+        if "fld" in problems:
+            out.append(
+                _extreme(
+                    "table_6_10",
+                    t10,
+                    network,
+                    "fld",
+                    "eps-0",
+                    f"Table 6.10, FLD: ε-0 is the best crop for {N}",
+                    best=True,
+                )
+            )
+            out.append(
+                _extreme(
+                    "table_6_10",
+                    t10,
+                    network,
+                    "fld",
+                    "eps-50",
+                    f"Table 6.10, FLD: ε-50 is the worst crop for {N}",
+                    best=False,
+                )
+            )
+    if "biwi" in problems:
+        out.append(
+            _extreme(
+                "table_6_10",
+                t10,
+                "vgg16",
+                "biwi",
+                "224",
+                "Table 6.10, Biwi: the 224 window is best for VGG-16",
+                best=True,
+            )
+        )
+        out.append(
+            _extreme(
+                "table_6_10",
+                t10,
+                "resnet50",
+                "biwi",
+                "224",
+                "Table 6.10, Biwi: the 224 window is worst for ResNet-50",
+                best=False,
+            )
+        )
+    return out
+
+
+def _figure_claim(fig: pd.DataFrame | None) -> Claim:
+    text = "Fig. 6.4: VGG-16's best-minus-worst margins are larger than ResNet-50's"
+    if fig is None or fig.empty:
+        return Claim(text, "larger in most factors and problems", NOT_MEASURED, None)
+    wide = fig.pivot_table(index=["problem", "factor"], columns="network", values="improvement")
+    if not {"VGG-16", "ResNet-50"} <= set(wide.columns):
+        return Claim(text, "larger in most factors and problems", NOT_MEASURED, None)
+    both = wide.dropna()
+    if both.empty:
+        return Claim(text, "larger in most factors and problems", NOT_MEASURED, None)
+    larger = int((both["VGG-16"] > both["ResNet-50"]).sum())
+    return Claim(
+        text,
+        "larger in most factors and problems",
+        f"larger in {larger} of {len(both)} (factor, problem) pairs",
+        bool(larger > len(both) / 2),
+    )
+
+
+def claims(
+    measured: Mapping[str, pd.DataFrame],
+    figure_6_4: pd.DataFrame | None = None,
+    problems=("biwi", "fld", "parse"),
+) -> list[Claim]:
+    """The conclusions of §6.5–6.8 checked against this run.
+
+    Parameters
+    ----------
+    measured : mapping
+        Table name (``"table_6_2"`` …) → its long form
+        (:func:`hri_workbench.analysis.tables.compare_factor`); a table left out gives claims
+        that this run cannot tell (``holds`` None).
+    figure_6_4 : DataFrame, optional
+        :func:`hri_workbench.analysis.tables.figure_6_4_data`.
+    problems : sequence of str
+        The problems to check.
+
+    Returns
+    -------
+    list of Claim
+    """
+    problems = tuple(problems)
+    return [
+        *_network_variant_claims(measured, problems),
+        *_preprocessing_claims(measured, problems),
+        _figure_claim(figure_6_4),
+    ]
