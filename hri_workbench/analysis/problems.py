@@ -74,6 +74,8 @@ class Split:
         In the variant's own space (degrees; pixels of the network input).
     common_scale : float array (N, L)
         Factor from an error of the variant's own space to the common space of §6.6.
+    identity : int array (N,)
+        The person of each image (no person is in two parts).
     face_width : float array (N,) or None
         FLD: the face box width in input pixels (the unit of the failure rate).
     """
@@ -81,6 +83,7 @@ class Split:
     images: np.ndarray
     targets: np.ndarray
     common_scale: np.ndarray
+    identity: np.ndarray
     face_width: np.ndarray | None = None
 
     def __len__(self) -> int:
@@ -144,6 +147,7 @@ def _biwi(sizes: AnalysisSizes, image_size: int, variant: str, progress: bool) -
             images=biwi_window(part.images, part.bbox, variant),
             targets=part.pose.astype(np.float32),
             common_scale=np.ones(part.pose.shape),  # angles do not depend on the window
+            identity=part.identity,
         )
 
     train, val, test = (split(p) for p in parts)
@@ -168,6 +172,7 @@ def _fld(sizes: AnalysisSizes, image_size: int, variant: str, progress: bool) ->
             images=crops.images,
             targets=crops.landmark_targets.astype(np.float32),
             common_scale=np.repeat(scale[:, None], crops.landmark_targets.shape[1], axis=1),
+            identity=part.identity,
             face_width=crops.face_width.astype(float),
         )
 

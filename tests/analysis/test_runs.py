@@ -1,0 +1,74 @@
+"""The study's run function on a tiny configuration, and its configuration checks."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+import hri_workbench as hw
+from hri_workbench.analysis import runs
+from hri_workbench.analysis.problems import load_problem
+
+TINY = dataclasses.replace(
+    hw.profile("ci").analysis, biwi_images=40, biwi_identities=5, fld_images=40, fld_identities=5
+)
+
+
+@pytest.fixture
+def tiny_runs(monkeypatch, tiny_backbone):
+    """The run function on 32-pixel problems and a 1/8-width trunk without pretraining."""
+
+    def problem(name, preprocessing=None, **_):
+        return load_problem(name, preprocessing, sizes=TINY, image_size=32)
+
+    def trunk(network, sizes):
+        cfg = dataclasses.replace(tiny_backbone, arch=network, conv_batch_norm=network == "vgg16")
+        return cfg, None
+
+    monkeypatch.setattr(runs, "load_problem", problem)
+    monkeypatch.setattr(runs, "pretrained_trunk", trunk)
+    return runs.deep_regression
+
+
+def _result(out):
+    return out if isinstance(out, dict) else {"metrics": out.metrics, "arrays": out.arrays}
+
+
+def test_a_tiny_run_measures_every_column_of_the_tables(tiny_runs):
+    out = _result(tiny_runs({"problem": "fld", "network": "vgg16", "epochs": 2}, seed=0))
+    m, a = out["metrics"], out["arrays"]
+    for key in ("mae_train", "mae_val", "mae_test", "mse_train", "mse_val", "mse_test"):
+        assert np.isfinite(m[key]) and m[key] >= 0
+    assert np.isclose(m["mae_test"], a["test_ae"].mean(), rtol=1e-5)
+    assert np.isclose(m["mae_test_common"], m["mae_test"], rtol=1e-5)  # ε-5 is the common space
+    assert a["test_metric"].shape == (len(a["test_ae"]), 5)
+    assert len(a["train_loss"]) == m["epochs_trained"] <= 2
+
+
+def test_without_early_stopping_every_epoch_runs(tiny_runs):
+    config = {"problem": "biwi", "network": "resnet50", "epochs": 3, "early_stopping": False}
+    out = _result(tiny_runs({**config, "optimizer": "adagrad", "batch_size": 16}, seed=1))
+    assert out["metrics"]["epochs_trained"] == 3 and len(out["arrays"]["val_loss"]) == 3
+
+
+def test_the_same_seed_gives_the_same_run(tiny_runs):
+    config = {"problem": "biwi", "network": "vgg16", "epochs": 1, "preprocessing": "64-Re"}
+    a, b = (_result(tiny_runs(config, seed=3)) for _ in range(2))
+    np.testing.assert_array_equal(a["arrays"]["test_ae"], b["arrays"]["test_ae"])
+
+
+def test_baseline_values_are_adapted_to_the_layers_built():
+    config = {"network": "vgg16", "dropout": "10", "pooling": "flatten", "regress_from": "CB5"}
+    assert runs._variant(config) == {"regress_from": "CB5"}
+    assert runs._variant({"network": "resnet50", "batch_norm": "BN"}) == {"batch_norm": "BN"}
+
+
+def test_configs_are_checked_by_name(tiny_runs):
+    with pytest.raises(ValueError, match="unknown keys \\['drop_out'\\]"):
+        tiny_runs({"problem": "biwi", "network": "vgg16", "drop_out": "11"}, 0)
+    with pytest.raises(ValueError, match="needs 'network'"):
+        tiny_runs({"problem": "biwi"}, 0)
+    with pytest.raises(ValueError, match="batch_norm"):
+        tiny_runs({"problem": "biwi", "network": "resnet50", "batch_norm": "BNB"}, 0)
