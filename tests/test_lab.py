@@ -6,7 +6,8 @@ own browsers are never downloaded), runs every cell, checks that no cell printed
 moves the "effect size and sample size" slider by mouse and by keyboard several times: each move
 must change the figure, leave exactly one figure in the widget's output, and leave it whole (its
 size as before, its count of drawn pixels within a band around the first figure's). At the end the
-server is stopped and nothing it started may be left running. A failure leaves a screenshot under
+server is stopped and nothing it started may be left running. A failure leaves a screenshot (and a
+broken figure as the kernel sent it) under
 ``reports/browser_tests/``.
 
 It needs Chromium: CI installs it (``.ci/run``); where it is missing the test skips, saying why.
@@ -14,6 +15,7 @@ It needs Chromium: CI installs it (``.ci/run``); where it is missing the test sk
 
 from __future__ import annotations
 
+import base64
 import io
 import os
 import shutil
@@ -158,13 +160,23 @@ _SETTINGS = {
 
 
 def _figure(panel):
-    """The widget's figure: (PNG pixels as an array, number of figures in its output)."""
+    """The widget's figure: (the PNG the kernel sent, as pixels; number of figures in its output).
+
+    The pixels are decoded from the image's ``data:`` URI, i.e. what the kernel drew, not a
+    screenshot (which could catch the browser painting); the browser must show it completely.
+    """
     images = panel.locator(".widget-output img")
     count = images.count()
     if not count:
         return None, 0
-    shot = images.last.screenshot()
-    return np.asarray(Image.open(io.BytesIO(shot)).convert("RGB")), count
+    image = images.last
+    image.wait_for(state="visible", timeout=10_000)
+    src, loaded = image.evaluate("img => [img.src, img.complete && img.naturalWidth > 0]")
+    assert loaded, "the browser did not finish loading the widget's figure"
+    prefix = "data:image/png;base64,"
+    assert src.startswith(prefix), f"the widget's figure is not an inline PNG: {src[:60]!r}"
+    png = base64.b64decode(src[len(prefix) :])
+    return np.asarray(Image.open(io.BytesIO(png)).convert("RGB")), count
 
 
 def _settled(panel, previous: bytes | None, seconds: float = 60):
@@ -253,4 +265,8 @@ def _check_whole(panel, first: np.ndarray, moves: list[str]) -> None:
         f"after moves {moves} the figure is {pixels.shape[:2]}, not {first.shape[:2]}"
     )
     ratio = _drawn(pixels) / _drawn(first)
+    if not 0.7 < ratio < 1.4:
+        SHOTS.mkdir(parents=True, exist_ok=True)
+        Image.fromarray(pixels).save(SHOTS / "notebook_01_broken_figure.png")
+        Image.fromarray(first).save(SHOTS / "notebook_01_first_figure.png")
     assert 0.7 < ratio < 1.4, f"after moves {moves} the figure holds {ratio:.2f}x the first's ink"
