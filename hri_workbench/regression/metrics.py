@@ -7,6 +7,7 @@
   its error exceeds 5% of the face bounding-box width (§5.4.4, Table 6.11);
 - :func:`strict_pcp`, :func:`strict_pcp_per_limb`, :data:`PARSE_LIMBS` — strict Percentage of
   Correct Parts of human pose (Ferrari et al. 2008), used on Parse (§6.2.2, Table 6.12);
+  :func:`strict_pcp_by_part`, :data:`PCP_PARTS` — the same in percent per Table 6.12 part;
 - :func:`outlier_precision_recall` — outlier detection quality (§5.4.4, Fig. 5.8).
 """
 
@@ -20,12 +21,14 @@ from sklearn.metrics import precision_score, recall_score
 
 __all__ = [
     "PARSE_LIMBS",
+    "PCP_PARTS",
     "landmark_errors",
     "landmark_failure_rate",
     "landmark_failure_rate_per_landmark",
     "mae_per_angle",
     "outlier_precision_recall",
     "strict_pcp",
+    "strict_pcp_by_part",
     "strict_pcp_per_limb",
 ]
 
@@ -272,6 +275,59 @@ def strict_pcp_per_limb(pred, true, limbs=PARSE_LIMBS, threshold: float = 0.5) -
     """
     names, correct = _pcp_correct(pred, true, limbs, threshold)
     return pd.Series(correct.mean(axis=0), index=names, name="strict PCP")
+
+
+#: Table 6.12's parts, each a list of limbs of :data:`PARSE_LIMBS` (the same pairs of endpoints):
+#: head, torso, upper legs, lower legs, upper arms, lower arms. ``strict_pcp_by_part`` adds the
+#: full body (every limb pooled). :data:`hri_workbench.data.bodies.PCP_LIMBS` is the same table.
+PCP_PARTS: dict[str, list] = {
+    "head": [PARSE_LIMBS["head"]],
+    "torso": [PARSE_LIMBS["torso"]],
+    "upper_legs": [PARSE_LIMBS["right upper leg"][::-1], PARSE_LIMBS["left upper leg"]],
+    "lower_legs": [PARSE_LIMBS["right lower leg"][::-1], PARSE_LIMBS["left lower leg"]],
+    "upper_arms": [PARSE_LIMBS["right upper arm"][::-1], PARSE_LIMBS["left upper arm"]],
+    "lower_arms": [PARSE_LIMBS["right lower arm"][::-1], PARSE_LIMBS["left lower arm"]],
+}
+
+
+def strict_pcp_by_part(pred, true, parts=PCP_PARTS, threshold: float = 0.5) -> dict[str, float]:
+    """Strict PCP in percent per body part and for the full body, as Table 6.12 reports it.
+
+    Each limb is scored as in :func:`strict_pcp` (both endpoints within ``threshold`` × the true
+    limb length of their true positions, §6.7); a part's score is the percentage of its limbs,
+    over all images, that are correct, and ``"full_body"`` pools every limb of every part.
+
+    Parameters
+    ----------
+    pred, true : array-like, shape (N, J, 2)
+        Joint positions in pixels.
+    parts : mapping part name → sequence of limbs
+        A limb is a pair of endpoints (a joint index or a tuple of joint indices: their
+        midpoint). Default :data:`PCP_PARTS` (also ``hri_workbench.data.bodies.PCP_LIMBS``).
+    threshold : float
+        Fraction of the true limb length, 0.5.
+
+    Returns
+    -------
+    dict
+        Part name → percentage in [0, 100], in the order of ``parts``, then ``"full_body"``.
+    """
+    if not isinstance(parts, Mapping) or not parts:
+        raise ValueError(f"parts must be a non-empty mapping of part name to limbs, got {parts!r}")
+    if "full_body" in parts:
+        raise ValueError('parts may not have a part called "full_body" (the pooled score)')
+    owner, limbs = [], []
+    for name, group in parts.items():
+        group = list(group)
+        if not group:
+            raise ValueError(f"part {name!r} of parts has no limb")
+        owner += [name] * len(group)
+        limbs += group
+    _, correct = _pcp_correct(pred, true, limbs, threshold)
+    owner = np.asarray(owner, dtype=object)
+    scores = {name: 100.0 * float(correct[:, owner == name].mean()) for name in parts}
+    scores["full_body"] = 100.0 * float(correct.mean())
+    return scores
 
 
 def outlier_precision_recall(predicted, truth) -> tuple[float, float]:
