@@ -10,12 +10,14 @@ import pytest
 
 from hri_workbench.regression.metrics import (
     PARSE_LIMBS,
+    PCP_PARTS,
     landmark_errors,
     landmark_failure_rate,
     landmark_failure_rate_per_landmark,
     mae_per_angle,
     outlier_precision_recall,
     strict_pcp,
+    strict_pcp_by_part,
     strict_pcp_per_limb,
 )
 
@@ -166,3 +168,53 @@ def test_outlier_precision_recall_errors():
         outlier_precision_recall(np.zeros(3, bool), np.zeros(4, bool))
     with pytest.raises(ValueError, match="boolean"):
         outlier_precision_recall(np.zeros(3), np.zeros(3, bool))
+
+
+# --- strict PCP by Table 6.12 part -----------------------------------------------------------
+
+
+def _standing_skeleton() -> np.ndarray:
+    """One hand-made 14-joint LSP skeleton (pixels): upright, arms down, limbs 20 px long."""
+    return np.array(
+        [
+            [[45, 100], [45, 80], [45, 60], [55, 60], [55, 80], [55, 100],  # legs
+             [30, 60], [30, 40], [30, 20], [70, 20], [70, 40], [70, 60],  # arms
+             [50, 20], [50, 0]]  # neck, head top
+        ],
+        dtype=float,
+    )  # fmt: skip
+
+
+def test_strict_pcp_by_part_49_vs_51_percent_of_the_limb_length():
+    true = _standing_skeleton()
+    assert strict_pcp_by_part(true, true) == {
+        "head": 100.0, "torso": 100.0, "upper_legs": 100.0, "lower_legs": 100.0,
+        "upper_arms": 100.0, "lower_arms": 100.0, "full_body": 100.0,
+    }  # fmt: skip
+    # the right wrist (6) off by 49 % of the right lower arm's 20 px: still correct
+    near = true.copy()
+    near[0, 6, 0] += 0.49 * 20
+    assert strict_pcp_by_part(near, true)["lower_arms"] == 100.0
+    # off by 51 %: the right lower arm fails, the left one does not; 9 of 10 limbs are right
+    far = true.copy()
+    far[0, 6, 0] += 0.51 * 20
+    scores = strict_pcp_by_part(far, true)
+    assert scores["lower_arms"] == 50.0 and scores["upper_arms"] == 100.0
+    assert scores["full_body"] == pytest.approx(90.0)
+    assert list(scores) == [*PCP_PARTS, "full_body"]
+    # full body is strict_pcp over the same ten limbs, in percent
+    assert scores["full_body"] == pytest.approx(100 * strict_pcp(far, true))
+
+
+def test_strict_pcp_by_part_pools_images_and_names_bad_parts():
+    true = np.repeat(_standing_skeleton(), 2, axis=0)
+    pred = true.copy()
+    pred[1, 13, 1] -= 11.0  # image 1's head top off by 55 % of the 20 px head
+    scores = strict_pcp_by_part(pred, true, parts={"head": [(12, 13)], "legs": [(2, 1), (1, 0)]})
+    assert scores == {"head": 50.0, "legs": 100.0, "full_body": pytest.approx(100 * 5 / 6)}
+    with pytest.raises(ValueError, match="part 'arms' of parts has no limb"):
+        strict_pcp_by_part(pred, true, parts={"arms": []})
+    with pytest.raises(ValueError, match="full_body"):
+        strict_pcp_by_part(pred, true, parts={"full_body": [(12, 13)]})
+    with pytest.raises(ValueError, match="non-empty mapping"):
+        strict_pcp_by_part(pred, true, parts=[(12, 13)])

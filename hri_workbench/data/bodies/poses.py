@@ -15,7 +15,7 @@ Poses (degrees; U(a, b) uniform; each arm and the legs pick a gesture independen
 arm gesture    prob.  shoulder flexion        shoulder abduction     elbow flexion
 =============  =====  ======================  =====================  =================
 rest           0.30   U(−15, 25)              U(3, 20)               U(0, 30)
-raised         0.15   U(140, 178)             U(0, 40)               U(0, 40)
+raised         0.15   U(140, 175)             U(0, 40)               U(0, 40)
 sideways       0.20   U(−10, 30)              U(60, 110)             U(0, 60)
 pointing       0.15   U(60, 110)              U(0, 60)               U(0, 20)
 bent (front)   0.20   U(10, 70)               U(−10, 20)             U(60, 140)
@@ -57,7 +57,7 @@ __all__ = ["ARM_GESTURES", "LEG_GESTURES", "BodyDraws", "People", "sample_draws"
 #: Arm gestures: name → (probability, flexion range, abduction range, elbow range), degrees.
 ARM_GESTURES = {
     "rest": (0.30, (-15, 25), (3, 20), (0, 30)),
-    "raised": (0.15, (140, 178), (0, 40), (0, 40)),
+    "raised": (0.15, (140, 175), (0, 40), (0, 40)),
     "sideways": (0.20, (-10, 30), (60, 110), (0, 60)),
     "pointing": (0.15, (60, 110), (0, 60), (0, 20)),
     "bent": (0.20, (10, 70), (-10, 20), (60, 140)),

@@ -11,7 +11,8 @@ lower ankle keeps its standing height (``set_pose``'s own rule), and the whole b
 Camera: on the line the person is seen along, ``distance`` metres from the skeleton's centre,
 at ``height`` metres above the floor, looking at that centre. Its projection is an off-axis
 pinhole (the OpenGL frustum) fitted so that the skeleton's image extent — the 14 joints — fills
-the drawn share of the square frame, shifted by the drawn offsets; near and far planes 1.5 m
+the drawn share of the square frame, shifted by the drawn offsets (fractions of the side, x
+right, y down); near and far planes 1.5 m
 either side of the skeleton. The same 4×4 matrices render the image and project the labels, so
 pixels and joints agree.
 
@@ -165,7 +166,7 @@ class BodyRenderer:
         cam = (np.c_[joints, np.ones(len(joints))] @ view.T)[:, :3]
         near = max(0.1, float(-cam[:, 2].min()) - 1.5)
         far = float(-cam[:, 2].max()) + 1.5
-        proj = _frustum(cam, fill, (sx, sy), near, far)
+        proj = _frustum(cam, fill, (2 * sx, -2 * sy), near, far)  # NDC spans 2, y up
         return eye, view, proj
 
     def project(self, points: np.ndarray, view: np.ndarray, proj: np.ndarray) -> np.ndarray:
