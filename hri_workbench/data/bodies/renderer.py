@@ -12,15 +12,16 @@ Camera: on the line the person is seen along, ``distance`` metres from the skele
 at ``height`` metres above the floor, looking at that centre. Its projection is an off-axis
 pinhole (the OpenGL frustum) fitted so that the skeleton's image extent — the 14 joints — fills
 the drawn share of the square frame, shifted by the drawn offsets (fractions of the side, x
-right, y down); near and far planes 1.5 m
-either side of the skeleton. The same 4×4 matrices render the image and project the labels, so
-pixels and joints agree.
+right, y down); near and far planes 1.5 m either side of the skeleton. The same 4×4 matrices
+render the image and project the labels, so pixels and joints agree.
 
 Labels: the 13 joint centres are the humanoid's landmarks (:data:`.skeleton.HUMANOID_LANDMARKS`);
 the head top is the top of the head sphere along the head's own up axis. A joint is *visible*
 when it projects inside the image and the humanoid's ray test
 (:meth:`~hri_workbench.data.humanoid.Humanoid.visibility`) sees it from the camera — the head
-top counts as seen when the first hit on the way to it lies on the head (within its diameter).
+top counts as seen when the first hit on the way to it lies on the head (within its diameter),
+the neck when the throat above it is (0.055 H up the neck capsule, clear of the shoulder bar:
+the neck joint itself lies on the bar's axis, hidden from every oblique view).
 
 Background pixels (depth at the far plane) are painted by the faces' background painter
 (:mod:`hri_workbench.data.faces.renderer`), a gradient with or without clutter.
@@ -49,6 +50,7 @@ _LEG_JOINTS = [
     LINK_NAMES.index(n) for n in ("left_thigh", "right_thigh", "left_shin", "right_shin")
 ]
 _HEAD_LINK = LINK_NAMES.index("head")
+_NECK_PROBE = 0.055  # the throat: on the neck capsule, above the shoulder bar (fractions of H)
 _N = len(LSP_JOINTS)
 
 
@@ -201,10 +203,16 @@ class BodyRenderer:
 
     def _visible(self, person: Humanoid, eye, joints, pixels) -> np.ndarray:
         seen = person.visibility(eye)[list(HUMANOID_LANDMARKS)]
-        top = visible_from(
-            self.client, eye, joints[-1:], tolerance=2.2 * person.head_radius,
-            body_id=person.body_id,
+        # the neck joint lies on the axis of the shoulder bar, which hides it from any oblique
+        # view: the neck counts as seen when the throat above it is
+        up = (joints[13] - person.head()) / person.head_radius
+        H, b = person.height, person.build
+        probes = np.stack([joints[12] + _NECK_PROBE * H * up, joints[13]])
+        neck, top = visible_from(
+            self.client, eye, probes,
+            tolerance=[0.028 * H * b + 0.02, 2.2 * person.head_radius], body_id=person.body_id,
         )  # fmt: skip
+        seen[12] = neck
         inside = np.all((pixels >= 0) & (pixels < self.size), axis=1)
         return np.append(seen, top) & inside
 

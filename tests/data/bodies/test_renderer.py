@@ -60,7 +60,7 @@ def test_side_view_hides_the_far_arm(render_draws, frontal_draws):
     out = render_draws(frontal_draws(heading=np.array([np.pi / 2])))
     visible = out["visible"][0]
     assert visible[J["right_elbow"]] and not visible[J["left_elbow"]]
-    assert visible[J["head_top"]]
+    assert visible[J["head_top"]] and visible[J["neck"]]
 
 
 def test_out_of_frame_joints_are_invisible(render_draws, frontal_draws):
