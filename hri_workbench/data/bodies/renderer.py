@@ -20,7 +20,7 @@ the head top is the top of the head sphere along the head's own up axis. A joint
 when it projects inside the image and the humanoid's ray test
 (:meth:`~hri_workbench.data.humanoid.Humanoid.visibility`) sees it from the camera — the head
 top counts as seen when the first hit on the way to it lies on the head (within its diameter),
-the neck when the throat above it is (0.055 H up the neck capsule, clear of the shoulder bar:
+the neck when the throat above it is (0.07 H up the neck capsule, above the shoulder bar:
 the neck joint itself lies on the bar's axis, hidden from every oblique view).
 
 Background pixels (depth at the far plane) are painted by the faces' background painter
@@ -50,7 +50,7 @@ _LEG_JOINTS = [
     LINK_NAMES.index(n) for n in ("left_thigh", "right_thigh", "left_shin", "right_shin")
 ]
 _HEAD_LINK = LINK_NAMES.index("head")
-_NECK_PROBE = 0.055  # the throat: on the neck capsule, above the shoulder bar (fractions of H)
+_NECK_PROBE = 0.07  # the throat: on the neck capsule, under the head (fractions of H)
 _N = len(LSP_JOINTS)
 
 

@@ -57,7 +57,8 @@ def test_a_raised_arm_puts_the_wrist_above_the_head(render_draws, frontal_draws)
 
 def test_side_view_hides_the_far_arm(render_draws, frontal_draws):
     # heading +90°: the person faces the image's left... their right side turns to the camera
-    out = render_draws(frontal_draws(heading=np.array([np.pi / 2])))
+    side = frontal_draws(heading=np.array([np.pi / 2]), camera=np.array([[4.0, 1.4, 0.8, 0, 0]]))
+    out = render_draws(side)  # the camera at shoulder height: the throat shows above them
     visible = out["visible"][0]
     assert visible[J["right_elbow"]] and not visible[J["left_elbow"]]
     assert visible[J["head_top"]] and visible[J["neck"]]
