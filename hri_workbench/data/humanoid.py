@@ -1,12 +1,12 @@
 """Articulated humanoid people for pybullet scenes, posed kinematically.
 
-A :class:`Humanoid` is one pybullet multibody (``p.createMultiBody``) made of capsules and
-spheres — a pelvis base; torso, neck and head sphere; upper arms, forearms and hands; thighs,
-shins and feet — with revolute joints at the neck (yaw), shoulders (flexion and abduction),
-elbows, hips and knees. It has no mass and feels no gravity: :meth:`Humanoid.set_pose` puts it
-standing on the floor at a floor position, facing a heading, legs swinging with a walking phase,
-arms and head turned as asked. :meth:`Humanoid.landmarks` gives the world positions of the 18
-OpenPose / COCO landmarks (thesis §3.3, ref. [18]) in the order of
+A :class:`Humanoid` is one pybullet multibody (``p.createMultiBody``) made of capsules and spheres
+— a pelvis base; torso, neck and head sphere; upper arms, forearms and hands; thighs, shins and
+feet — with revolute joints at the neck (yaw), shoulders (flexion and abduction), elbows, hips and
+knees. It has no mass and feels no gravity: :meth:`Humanoid.set_pose` puts it standing on the floor
+at a floor position, facing a heading, legs swinging with a walking phase (or at given hip and knee
+angles), arms and head turned as asked, optionally leaning. :meth:`Humanoid.landmarks` gives the
+world positions of the 18 OpenPose / COCO landmarks (thesis §3.3, ref. [18]) in the order of
 :data:`hri_workbench.gaze.geometry.LANDMARKS`, as points on the links: the joints' centres for the
 neck, shoulders, elbows, wrists, hips, knees and ankles, and points on the head sphere's surface
 for the nose, eyes and ears, so that the head itself hides the eyes seen from behind, and the far
@@ -138,6 +138,8 @@ REST_ABDUCTION = 0.08
 #: knees up to about 60°; we use a gentler knee at three frames a second).
 HIP_SWING = 0.35
 KNEE_SWING = 0.6
+#: Knee flexion range (radians) of ``set_pose``'s ``legs``: straight to a deep bend.
+KNEE_RANGE = (0.0, 2.4)
 
 LINK_NAMES = (
     "torso", "neck", "head",
@@ -469,6 +471,8 @@ class Humanoid:
         arms=(0.0, 0.0, 0.0, 0.0),
         head_yaw: float = 0.0,
         stride: float = 1.0,
+        legs=None,
+        tilt=(0.0, 0.0),
     ) -> None:
         """Stand on the floor at (``x``, ``y``) facing ``heading`` (world yaw, radians).
 
@@ -493,20 +497,37 @@ class Humanoid:
             ±:data:`HEAD_YAW_LIMIT`.
         stride : float, default 1
             Amplitude of the leg swing (0: legs straight whatever the phase; 1: a walk).
+        legs : sequence of 4 floats, optional
+            (left, right) hip flexion and (left, right) knee flexion, instead of the gait's
+            (``walk_phase`` and ``stride`` are then ignored): a step, a knee lifted. Knees are
+            clipped to :data:`KNEE_RANGE`; the pelvis is lowered by the same rule.
+        tilt : (float, float), default (0, 0)
+            The whole body's lean forwards and to the person's left, about the pelvis (the
+            humanoid has no waist joint; the feet leave the floor a little).
         """
         a = np.asarray(arms, dtype=np.float64).ravel()
         if a.shape not in ((4,), (6,)):
             raise ValueError(f"arms must have 4 or 6 angles, got shape {a.shape}")
         values = np.array([x, y, heading, walk_phase, head_yaw, stride], dtype=np.float64)
-        if not (np.isfinite(values).all() and np.isfinite(a).all()):
+        lean = np.asarray(tilt, dtype=np.float64).ravel()
+        if lean.shape != (2,):
+            raise ValueError(f"tilt must have 2 angles, got shape {lean.shape}")
+        chosen = None if legs is None else np.asarray(legs, dtype=np.float64).ravel()
+        if chosen is not None and chosen.shape != (4,):
+            raise ValueError(f"legs must have 4 angles, got shape {chosen.shape}")
+        extra = [lean] if chosen is None else [lean, chosen]
+        if not (np.isfinite(values).all() and all(np.isfinite(v).all() for v in [a, *extra])):
             raise ValueError("set_pose's arguments must be finite")
         abd = a[4:6] if len(a) == 6 else np.full(2, REST_ABDUCTION)
         flex = np.clip(a[0:2], *SHOULDER_FLEXION_RANGE)
         elbow = np.clip(a[2:4], *ELBOW_RANGE)
         abd = np.clip(abd, *SHOULDER_ABDUCTION_RANGE)
-        s = np.sin(walk_phase)
-        hips = float(stride) * HIP_SWING * np.array([s, -s])
-        knees = float(stride) * KNEE_SWING * np.maximum(0.0, np.array([-s, s]))
+        if chosen is None:
+            s = np.sin(walk_phase)
+            hips = float(stride) * HIP_SWING * np.array([s, -s])
+            knees = float(stride) * KNEE_SWING * np.maximum(0.0, np.array([-s, s]))
+        else:
+            hips, knees = chosen[:2], np.clip(chosen[2:], *KNEE_RANGE)
         H = self.height
         drop = _THIGH * H * np.cos(hips) + _SHIN * H * np.cos(hips - knees)
         z = float(drop.max()) + _ANKLE * H
@@ -514,7 +535,8 @@ class Humanoid:
         p.resetBasePositionAndOrientation(
             self.body_id,
             (float(x), float(y), z),
-            p.getQuaternionFromEuler((0.0, 0.0, float(heading))),
+            # 0.0 − lean: a zero tilt gives +0.0, the quaternion of the heading alone
+            p.getQuaternionFromEuler((0.0 - float(lean[1]), float(lean[0]), float(heading))),
             physicsClientId=cid,
         )
         angles = [

@@ -34,7 +34,7 @@ __all__ = [
 ]
 
 #: Bumped whenever the people, the pose draws or the renderer change (old caches are not reused).
-RENDERER_VERSION = 3
+RENDERER_VERSION = 4
 
 #: The ImageNet mean colour (0–255, RGB), the "μ" fill of §6.6's α-μPad.
 IMAGENET_MEAN_RGB = (123.675, 116.28, 103.53)

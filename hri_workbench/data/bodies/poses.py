@@ -106,7 +106,7 @@ class BodyDraws:
     arms: np.ndarray  # (n, 6) flexion L, R, elbow L, R, abduction L, R (set_pose's order)
     legs: np.ndarray  # (n, 4) hip flexion L, R, knee flexion L, R
     head_yaw: np.ndarray  # (n,)
-    tilt: np.ndarray  # (n, 2) forwards, sideways
+    tilt: np.ndarray  # (n, 2) forwards, to the person's left (set_pose's tilt)
     camera: np.ndarray  # (n, 5) distance (m), height (m), fill, x and y shift
     light: np.ndarray  # (n, 6) direction (3), ambient, diffuse, specular
     background: np.ndarray  # (n, 2, 3) gradient colours (faces.renderer.sample_backgrounds)

@@ -3,10 +3,9 @@
 One pybullet DIRECT client per rendering process holds one
 :class:`~hri_workbench.data.humanoid.Humanoid` at a time (the images of an identity are
 rendered one after the other). For each image the humanoid is posed with
-:meth:`~hri_workbench.data.humanoid.Humanoid.set_pose` (heading, arms, head yaw, legs straight),
-then its hip and knee joints are set to the drawn leg angles, the pelvis raised so that the
-lower ankle keeps its standing height (``set_pose``'s own rule), and the whole body tilted
-(:mod:`.poses`).
+:meth:`~hri_workbench.data.humanoid.Humanoid.set_pose`: heading, arms, head yaw, hip and knee
+angles (its ``legs`` option; the pelvis lowered so that the lower ankle keeps its standing
+height) and the whole body's tilt (its ``tilt`` option), as drawn by :mod:`.poses`.
 
 Camera: on the line the person is seen along, ``distance`` metres from the skeleton's centre,
 at ``height`` metres above the floor, looking at that centre. Its projection is an off-axis
@@ -44,11 +43,6 @@ from .skeleton import HUMANOID_LANDMARKS, LSP_JOINTS
 __all__ = ["BodyRenderer", "render_parallel"]
 
 _BACKGROUND_DEPTH = 0.99999
-_HIP_Z = 0.530  # the humanoid's hip height, thigh, shin and ankle (fractions of H)
-_THIGH, _SHIN, _ANKLE = 0.245, 0.246, 0.039
-_LEG_JOINTS = [
-    LINK_NAMES.index(n) for n in ("left_thigh", "right_thigh", "left_shin", "right_shin")
-]
 _HEAD_LINK = LINK_NAMES.index("head")
 _NECK_PROBE = 0.07  # the throat: on the neck capsule, under the head (fractions of H)
 _N = len(LSP_JOINTS)
@@ -129,25 +123,10 @@ class BodyRenderer:
 
     def pose(self, person: Humanoid, draws: BodyDraws, i: int) -> None:
         """Put ``person`` in the pose of image ``i`` of ``draws``, standing at the origin."""
-        p, c = self._p, self.client
         person.set_pose(
             0.0, 0.0, float(draws.heading[i]), arms=draws.arms[i],
-            head_yaw=float(draws.head_yaw[i]), stride=0.0,
+            head_yaw=float(draws.head_yaw[i]), legs=draws.legs[i], tilt=draws.tilt[i],
         )  # fmt: skip
-        hips, knees = draws.legs[i, :2], draws.legs[i, 2:]
-        p.resetJointStatesMultiDof(
-            person.body_id, _LEG_JOINTS, [[float(v)] for v in draws.legs[i]], physicsClientId=c
-        )
-        H = person.height
-        drop = _THIGH * H * np.cos(hips) + _SHIN * H * np.cos(hips - knees)
-        z = float(drop.max()) + _ANKLE * H
-        forward, sideways = draws.tilt[i]
-        orientation = p.getQuaternionFromEuler(
-            (float(sideways), float(forward), float(draws.heading[i]))
-        )
-        p.resetBasePositionAndOrientation(
-            person.body_id, (0.0, 0.0, z), orientation, physicsClientId=c
-        )
 
     def joints_3d(self, person: Humanoid) -> np.ndarray:
         """World positions (14, 3) of the LSP joints of the posed ``person``."""
