@@ -15,7 +15,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from ...profiles import n_cores
-from ...progress import finish, progress_bar
+from ...progress import progress_bar
 from ...validation import check_int, check_real
 from ..cache import cached_arrays
 from ..faces.splits import identity_split  # re-exported: splits by person work on any data
@@ -166,14 +166,10 @@ def render_bodies(
         people = sample_people(n_identities, seed)
         draws = sample_draws(n_images, n_identities, seed, clutter_share)
         workers = n_workers if n_workers is not None else n_cores()
-        bar = progress_bar(
+        with progress_bar(
             total=n_images, desc="rendering bodies", unit="img", disable=not progress
-        )
-        try:
+        ) as bar:
             out = render_parallel(people, draws, image_size, workers, progress=bar.update)
-        finally:
-            finish(bar)
-            bar.close()
         return {**out, "identity": draws.identity.astype(np.int32)}
 
     arrays = cached_arrays("bodies", params, build, use_cache=use_cache)
