@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..regression.training import PIXEL_MEAN
+from ..data.bodies import IMAGENET_MEAN_RGB
 from ..validation import check_choice, check_int
 
 __all__ = [
@@ -60,7 +60,7 @@ LABELS: dict[str, str] = {
     **{k: k.replace("eps", "ε") for k in FLD_VARIANTS},
 }
 
-_MEAN_PIXEL = round(255 * PIXEL_MEAN)  # the mean our networks are normalised with ("ImageNet's")
+_MEAN_PIXEL = np.round(IMAGENET_MEAN_RGB).astype(np.uint8)  # §6.6: "the mean value of ImageNet"
 
 
 def thesis_window(side_224: int, image_size: int) -> int:
@@ -79,8 +79,9 @@ def _fit_to(crop: np.ndarray, size: int, mode: str) -> np.ndarray:
     if mode == "resize":
         out = resize(crop, (size, size), order=1, anti_aliasing=w > size, preserve_range=True)
         return np.clip(np.round(out), 0, 255).astype(np.uint8)
-    fill = _MEAN_PIXEL if mode == "mean" else 0
-    canvas = np.full((size, size, crop.shape[2]), fill, dtype=np.uint8)
+    canvas = np.zeros((size, size, crop.shape[2]), dtype=np.uint8)
+    if mode == "mean":
+        canvas[:] = _MEAN_PIXEL
     o = (size - w) // 2
     canvas[o : o + w, o : o + w] = crop
     return canvas

@@ -29,6 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..data.faces import (
+    LANDMARK_NAMES,
     crop_faces,
     identity_split,
     landmark_mirror_targets,
@@ -38,11 +39,13 @@ from ..data.faces import (
 from ..profiles import profile
 from ..regression.metrics import landmark_errors
 from ..validation import check_choice
+from .bodies_problem import PARSE_PARTS, PARSE_VARIANTS, parse_metric, parse_problem
 from .preprocessing import BIWI_VARIANTS, FLD_VARIANTS, biwi_window, fld_margin, fld_to_common
 from .sizes import AnalysisSizes
 
 __all__ = [
     "BASELINE_PREPROCESSING",
+    "METRIC_PARTS",
     "PREPROCESSING",
     "PROBLEMS",
     "ProblemData",
@@ -57,6 +60,7 @@ PROBLEMS: tuple[str, ...] = ("biwi", "fld", "parse")
 PREPROCESSING: dict[str, tuple[str, ...]] = {
     "biwi": tuple(BIWI_VARIANTS),
     "fld": tuple(FLD_VARIANTS),
+    "parse": tuple(PARSE_VARIANTS),
 }
 BASELINE_PREPROCESSING: dict[str, str] = {"biwi": "224", "fld": "eps-5", "parse": "120x80"}
 
@@ -181,7 +185,28 @@ def _fld(sizes: AnalysisSizes, image_size: int, variant: str, progress: bool) ->
     return ProblemData("fld", variant, train, val, test, mirror, {})
 
 
-_BUILDERS: dict[str, Callable[..., ProblemData]] = {"biwi": _biwi, "fld": _fld}
+def _parse(sizes: AnalysisSizes, image_size: int, variant: str, progress: bool) -> ProblemData:
+    built = parse_problem(sizes, image_size, variant, progress)
+
+    def split(part) -> Split:
+        images, targets, to_original, identity = part
+        scale = np.tile(to_original, targets.shape[1] // 2)  # x, y, x, y, ...
+        return Split(images, targets, np.tile(scale, (len(targets), 1)), identity)
+
+    train, val, test = (split(built[p]) for p in ("train", "val", "test"))
+    extra = {"metric": lambda pred, part: parse_metric(pred, part.targets)}
+    return ProblemData("parse", variant, train, val, test, built["mirror_targets"], extra)
+
+
+_BUILDERS: dict[str, Callable[..., ProblemData]] = {"biwi": _biwi, "fld": _fld, "parse": _parse}
+
+#: The parts of each problem's own metric (Tables 6.11–6.13), the columns of
+#: :func:`problem_metric`.
+METRIC_PARTS: dict[str, tuple[str, ...]] = {
+    "biwi": ("pitch", "yaw", "roll"),
+    "fld": LANDMARK_NAMES,
+    "parse": PARSE_PARTS,
+}
 
 
 def load_problem(
@@ -231,8 +256,9 @@ def problem_metric(problem: ProblemData, pred: np.ndarray, split: Split) -> np.n
     -------
     float array (N, K)
         Biwi: the absolute error of each angle (pitch, yaw, roll; Table 6.13). FLD: 1 where a
-        landmark's error exceeds 5 % of the face box width (Table 6.11). Parse: 1 where a limb
-        is correctly estimated (strict PCP, Table 6.12).
+        landmark's error exceeds 5 % of the face box width (Table 6.11). Parse: the share of
+        each part's limbs correctly estimated (strict PCP, Table 6.12), then the full body's.
+        The columns are :data:`METRIC_PARTS` ``[problem.name]``.
     """
     pred = np.asarray(pred, dtype=float)
     if problem.name == "biwi":

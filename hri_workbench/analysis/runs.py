@@ -47,7 +47,7 @@ from ..regression.sizes import RegressionSizes
 from ..regression.training import TrainConfig
 from ..regression.vanilla import DeepRegressor
 from ..validation import check_choice, check_int
-from .problems import PROBLEMS, ProblemData, Split, load_problem, problem_metric
+from .problems import METRIC_PARTS, PROBLEMS, ProblemData, Split, load_problem, problem_metric
 
 __all__ = [
     "BASELINE_VARIANT",
@@ -185,6 +185,16 @@ def _train_config(config: dict, sizes, seed: int):
     )
 
 
+def _problem_metrics(name: str, part_metric: np.ndarray) -> dict[str, float]:
+    """``metric_test`` and one ``part_<name>`` per part (Tables 6.11–6.13), from the samples."""
+    scale = 1.0 if name == "biwi" else 100.0  # percentages (Tables 6.11, 6.12)
+    parts = scale * part_metric.mean(axis=0)
+    out = {f"part_{p}": float(v) for p, v in zip(METRIC_PARTS[name], parts, strict=True)}
+    # Parse's last part is the full body; the others' overall score is the mean of the parts
+    out["metric_test"] = float(parts[-1] if name == "parse" else parts.mean())
+    return out
+
+
 def _metrics(problem: ProblemData, model: DeepRegressor) -> tuple[dict, dict]:
     """The scalars and per-sample arrays of a trained model on the three parts."""
     metrics, arrays = {}, {}
@@ -202,8 +212,7 @@ def _metrics(problem: ProblemData, model: DeepRegressor) -> tuple[dict, dict]:
             arrays["test_ae_common"] = errors["ae_common"].astype(np.float32)
             part_metric = problem_metric(problem, pred, split)
             arrays["test_metric"] = part_metric.astype(np.float32)
-            scale = 1.0 if problem.name == "biwi" else 100.0  # percentages (Tables 6.11, 6.12)
-            metrics["metric_test"] = float(scale * part_metric.mean())
+            metrics.update(_problem_metrics(problem.name, part_metric))
     return metrics, arrays
 
 
@@ -224,7 +233,8 @@ def deep_regression(config: dict, seed: int):
         ``metrics``: ``mae_train``, ``mae_val``, ``mae_test`` (own space), ``mae_test_common``
         (§6.6's common space), ``mse_train``, ``mse_val``, ``mse_test`` (own space, the
         training loss's units before standardisation), ``metric_test`` (Biwi: MAE in degrees;
-        FLD: failure rate in %; Parse: strict PCP in %), ``epochs_trained``, ``best_epoch``.
+        FLD: failure rate in %; Parse: strict PCP in %) and its parts ``part_<name>``
+        (:data:`~.problems.METRIC_PARTS`), ``epochs_trained``, ``best_epoch``.
         ``arrays``: ``test_ae``, ``test_ae_common``, ``train_se``, ``val_se``, ``test_se`` per
         sample, and the same squared errors in the common space (``*_se_common``);
         ``test_metric`` (N, K) per sample and part (:func:`~.problems.problem_metric`);

@@ -24,8 +24,11 @@ class AnalysisSizes:
         The Biwi-like head-pose set (§6.2.2; Biwi: 15 000 images of 20 people).
     fld_images, fld_identities : int
         The FLD-like face crops (§6.2.2; LFW + NET: 13 466 faces).
-    parse_images : int
-        The Parse-like body-pose set (§6.2.2; Parse: 305 images, augmented by rotations).
+    parse_images, parse_identities : int
+        The Parse-like body-pose set (§6.2.2; Parse: 305 images of different people).
+    parse_rotation_step : float
+        Step in degrees of the rotations in [−12°, 12°] that augment Parse's training images
+        (§6.2.2: 0.5°, 49 angles).
     test_share : float
         Share of the people (images, for Parse) held out for test.
     val_share, fld_val_share : float
@@ -52,6 +55,8 @@ class AnalysisSizes:
     fld_images: int
     fld_identities: int
     parse_images: int
+    parse_identities: int
+    parse_rotation_step: float
     test_share: float
     val_share: float
     fld_val_share: float
@@ -74,6 +79,8 @@ register_sizes(
             fld_images=240,
             fld_identities=10,
             parse_images=120,
+            parse_identities=10,
+            parse_rotation_step=12.0,
             test_share=0.2,
             val_share=0.2,
             fld_val_share=0.26,
@@ -92,6 +99,8 @@ register_sizes(
             fld_images=1200,
             fld_identities=30,
             parse_images=305,
+            parse_identities=40,
+            parse_rotation_step=4.0,
             test_share=0.2,
             val_share=0.2,
             fld_val_share=0.26,
@@ -110,6 +119,8 @@ register_sizes(
             fld_images=13_466,
             fld_identities=200,
             parse_images=305,
+            parse_identities=100,
+            parse_rotation_step=0.5,
             test_share=0.2,
             val_share=0.2,
             fld_val_share=0.26,

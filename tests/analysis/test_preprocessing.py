@@ -48,7 +48,7 @@ def test_padding_centres_the_crop_on_a_zero_or_mean_canvas():
     np.testing.assert_array_equal(
         zero[:, o : o + w, o : o + w], images[:, start : start + w, start : start + w]
     )
-    assert (zero[:, 0] == 0).all() and (mean[:, 0] == 128).all()
+    assert (zero[:, 0] == 0).all() and (mean[:, 0] == [124, 116, 104]).all()
 
 
 def test_windows_near_the_border_stay_inside_the_image():
