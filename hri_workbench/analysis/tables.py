@@ -33,10 +33,13 @@ from .runs import BASELINE_VARIANT
 __all__ = [
     "FACTOR_TABLES",
     "NETWORK_NAMES",
+    "POSITIONING",
     "TableSpec",
     "compare_factor",
     "figure_6_4_data",
     "layout",
+    "loss_curves",
+    "positioning_table",
     "select_runs",
 ]
 
@@ -124,7 +127,10 @@ def select_runs(
     rows = results
     if "run" in rows.columns:
         rows = rows[rows["run"] == RUN_NAME]
-    keep = (_column(rows, "network") == network) & (_column(rows, "problem") == problem)
+    networks, problems = _column(rows, "network"), _column(rows, "problem")
+    if networks is None or problems is None:
+        return rows.iloc[0:0]
+    keep = (networks == network) & (problems == problem)
     wanted = {**_baseline(network, problem), factor: value}
     for key, target in wanted.items():
         col = _column(rows, key)
@@ -245,6 +251,13 @@ def _cell(low: float, high: float, mark: str = "") -> str:
     return f"[{low:.{digits}f} {high:.{digits}f}]{mark}"
 
 
+def _variant_key(value) -> str:
+    """A variant as the thesis's tables index it (:mod:`.thesis_tables`): mirroring is yes/no."""
+    if isinstance(value, bool | np.bool_):
+        return "yes" if value else "no"
+    return str(value)
+
+
 def _variant_label(factor: str, value) -> str:
     if factor == "mirror":
         return "yes" if value else "no"
@@ -252,7 +265,11 @@ def _variant_label(factor: str, value) -> str:
 
 
 def layout(long: pd.DataFrame, spec: TableSpec) -> pd.DataFrame:
-    """The long form in the thesis's layout: (problem, variant) × (network, column), text cells."""
+    """The long form in the thesis's layout: (problem, variant) × (network, column), text cells.
+
+    The variants are named as :data:`hri_workbench.analysis.thesis.THESIS_TABLES` names them
+    (``"eps-5"``, ``"128-muPad"``, ``"yes"``).
+    """
     rows = {}
     networks = [NETWORK_NAMES[n] for n in spec.variants]
     for problem in PROBLEMS:
@@ -272,11 +289,16 @@ def layout(long: pd.DataFrame, spec: TableSpec) -> pd.DataFrame:
                 for col in _COLUMNS:
                     cells[(NETWORK_NAMES[network], col)] = "-" if not len(hit) else _text(hit, col)
             if any(c != "-" for c in cells.values()):
-                rows[(problem, _variant_label(spec.factor, value))] = cells
+                rows[(problem, _variant_key(value))] = cells
     columns = pd.MultiIndex.from_product([networks, list(_COLUMNS)], names=["network", "column"])
-    frame = pd.DataFrame.from_dict(rows, orient="index").reindex(columns=columns)
-    frame.index = pd.MultiIndex.from_tuples(list(rows), names=["problem", "variant"])
-    return frame.fillna("-")
+    index = (
+        pd.MultiIndex.from_tuples(list(rows), names=["problem", "variant"])
+        if rows
+        else (pd.MultiIndex.from_arrays([[], []], names=["problem", "variant"]))
+    )
+    frame = pd.DataFrame([list(r.values()) for r in rows.values()], index=index)
+    frame.columns = columns if rows else columns[:0]
+    return frame.reindex(columns=columns).fillna("-")
 
 
 def _text(hit: pd.DataFrame, col: str) -> str:
@@ -341,3 +363,136 @@ def _factor_values(factor: str, network: str, problem: str) -> tuple:
                 values = tuple(v for v in values if v != "CB5")  # §6.8: left out
             return values
     return ()
+
+
+#: The pre-processing tables of §6.7 and their problems, columns and thesis names of the parts.
+POSITIONING: dict[str, tuple[str, dict[str, str]]] = {
+    "table_6_11": (
+        "fld",
+        {
+            "left_eye": "Left Eye",
+            "right_eye": "Right Eye",
+            "nose": "Nose",
+            "left_mouth": "Left Mouth",
+            "right_mouth": "Right Mouth",
+        },
+    ),
+    "table_6_12": (
+        "parse",
+        {
+            "head": "Head",
+            "torso": "Torso",
+            "upper_legs": "Upper Legs",
+            "lower_legs": "Lower Legs",
+            "upper_arms": "Upper Arms",
+            "lower_arms": "Lower Arms",
+            "full_body": "Full Body",
+        },
+    ),
+    "table_6_13": ("biwi", {"pitch": "Pitch", "yaw": "Yaw", "roll": "Roll"}),
+}
+_OVERALL = {"table_6_11": "Average", "table_6_13": "Mean"}
+
+
+def positioning_table(store, name: str, profile: str | None = None) -> pd.DataFrame:
+    """Tables 6.11–6.13 as they make sense here: the worst and best pre-processing per network.
+
+    Cells are "median/best" runs of the worst and best pre-processing of Table 6.10 per
+    network, in the problem's own metric and its parts.
+
+    The worst and best pre-processing are those of the highest and lowest median test MAE in
+    §6.6's common space (:func:`compare_factor` of Table 6.10). The runs of a configuration are
+    ranked by the problem's overall metric (the last column, as §6.7 ranks them); "median" is the
+    middle run (the better of the two middle ones for an even count), "best" the best run.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Index ``method`` (``"VGG-16 ε-50"``), a column ``source`` (``"this run"``) and one column
+        per part, cells ``"median/best"``; empty when Table 6.10's runs of the problem are not
+        in the store.
+    """
+    problem, parts = POSITIONING[name]
+    long = compare_factor(store, FACTOR_TABLES["table_6_10"], profile)
+    results = _profile_rows(store.results(), profile)
+    columns = [*parts.values(), *([_OVERALL[name]] if name in _OVERALL else [])]
+    rows = {}
+    if long.empty:
+        return pd.DataFrame(columns=["source", *columns])
+    for network in ("vgg16", "resnet50"):
+        mine = long[(long["network"] == network) & (long["problem"] == problem)]
+        if len(mine) < 2:
+            continue
+        ranked = mine.sort_values("median")
+        for variant in (ranked["variant"].iloc[-1], ranked["variant"].iloc[0]):
+            runs = select_runs(results, network, problem, "preprocessing", variant)
+            label = f"{NETWORK_NAMES[network]} {_variant_label('preprocessing', variant)}"
+            rows[label] = {"source": "this run", **_median_best(runs, problem, parts, name)}
+    frame = pd.DataFrame.from_dict(rows, orient="index", columns=["source", *columns])
+    frame.index.name = "method"
+    return frame
+
+
+def _median_best(runs: pd.DataFrame, problem: str, parts: dict, name: str) -> dict:
+    higher_better = problem == "parse"
+    ordered = runs.sort_values("metric_test", ascending=not higher_better)
+    median, best = ordered.iloc[(len(ordered) - 1) // 2], ordered.iloc[0]
+    cells = {}
+    for key, label in parts.items():
+        col = f"part_{key}"
+        cells[label] = f"{median[col]:.2f}/{best[col]:.2f}" if col in ordered else "-"
+    if name in _OVERALL:
+        cells[_OVERALL[name]] = f"{median['metric_test']:.2f}/{best['metric_test']:.2f}"
+    return cells
+
+
+#: §6.3.2's choices, fixed while the other factor of §6.3 varies.
+_CURVE_DEFAULTS = {
+    "vgg16": {"optimizer": "adadelta", "batch_size": 128},
+    "resnet50": {"optimizer": "adam", "batch_size": 64},
+}
+
+
+def loss_curves(store, factor: str, profile: str | None = None) -> pd.DataFrame:
+    """The training-loss curves of §6.3 (Figs. 6.1, 6.2): runs without early stopping.
+
+    Parameters
+    ----------
+    factor : {"optimizer", "batch_size"}
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per (network, problem, value, seed, epoch) with ``train_loss`` (the mean
+        training MSE of the epoch, on standardised targets) and ``val_loss``.
+    """
+    results = _profile_rows(store.results(), profile)
+    col, early = _column(results, factor), _column(results, "early_stopping")
+    if col is None or early is None:
+        return pd.DataFrame(columns=["network", "problem", factor, "seed", "epoch", "train_loss"])
+    runs = results[col.notna() & early.isin([False])]
+    other = {"optimizer": "batch_size", "batch_size": "optimizer"}[factor]
+    rows = []
+    for _, r in runs.iterrows():
+        network = _value(r, "network")
+        if _value(r, other) != _CURVE_DEFAULTS[network][other]:
+            continue  # Fig. 6.1 at §6.3.2's batch sizes, Fig. 6.2 with §6.3.1's optimizers
+        arrays = store.arrays(r["key"])
+        curves = zip(arrays["train_loss"], arrays["val_loss"], strict=True)
+        for epoch, (tl, vl) in enumerate(curves, start=1):
+            rows.append(
+                {
+                    "network": NETWORK_NAMES[network],
+                    "problem": _value(r, "problem"),
+                    factor: _value(r, factor),
+                    "seed": r["seed"],
+                    "epoch": epoch,
+                    "train_loss": float(tl),
+                    "val_loss": float(vl),
+                }
+            )
+    return pd.DataFrame(rows)
+
+
+def _value(row: pd.Series, name: str):
+    return row[name] if name in row.index else row[f"config.{name}"]

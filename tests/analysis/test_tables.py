@@ -66,7 +66,7 @@ def test_table_6_10_is_in_the_common_space(hand_made_store):
     long = compare_factor(store, FACTOR_TABLES["table_6_10"])
     assert np.allclose(long["median"], 2.0)  # the hand-made store's common errors are doubled
     frame = layout(long, FACTOR_TABLES["table_6_10"])
-    assert ("fld", "ε-0") in frame.index
+    assert ("fld", "eps-0") in frame.index
 
 
 def test_figure_6_4_is_the_range_of_the_medians(hand_made_store):
@@ -79,3 +79,17 @@ def test_figure_6_4_is_the_range_of_the_medians(hand_made_store):
     fig = tables.figure_6_4_data(store)
     row = fig[(fig["factor"] == "FT") & (fig["network"] == "VGG-16")].iloc[0]
     assert np.isclose(row["improvement"], 2.0) and row["best"] == "CB5" and row["worst"] == "FC1"
+
+
+def test_an_empty_store_gives_empty_tables_in_the_thesiss_layout(hand_made_store):
+    store = hand_made_store()
+    store.rows.append({"key": "x", "run": "other.run", "seed": 0})  # a run of another study
+    spec = FACTOR_TABLES["table_6_3"]
+    long = compare_factor(store, spec)
+    frame = layout(long, spec)
+    assert frame.empty and list(frame.columns.get_level_values(1)) == [
+        "MAE test",
+        "MSE train",
+        "MSE valid",
+        "MSE test",
+    ]

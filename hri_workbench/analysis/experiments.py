@@ -1,0 +1,115 @@
+"""What notebook 06 calls: run the profile's grid through the study engine, then read the store.
+
+The notebook first runs :func:`run_study` — the profile's grid (``hw.profile().analysis.grid``)
+through :func:`hri_workbench.study.run` into the store, which skips every run already stored, so
+that after ``hri-workbench study run analysis-full`` on a cluster the notebook only reads — and
+then builds every table and figure from the store alone (:func:`factor_table`,
+:func:`positioning`, :func:`figure_6_4_table`, :func:`curves`).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pandas as pd
+
+from .. import study
+from ..paths import reports_root
+from ..profiles import profile
+from ..reports import mark_not_run, save_table
+from . import tables
+from .preprocessing import LABELS
+from .thesis import PUBLISHED, THESIS_TABLES
+
+__all__ = [
+    "beside_thesis",
+    "curves",
+    "default_store_path",
+    "factor_table",
+    "figure_6_4_table",
+    "open_store",
+    "positioning",
+    "run_study",
+    "save_factor_table",
+]
+
+
+def default_store_path() -> Path:
+    """``<reports>/study.sqlite`` (``$HRI_REPORTS_DIR`` moves it, as the tests do)."""
+    return reports_root() / "study.sqlite"
+
+
+def open_store(path: str | Path | None = None) -> study.Store:
+    """The study's store (default :func:`default_store_path`)."""
+    return study.Store(Path(path) if path is not None else default_store_path())
+
+
+def run_study(store: study.Store | None = None, grid: str | None = None, *, progress: bool = True):
+    """Run the profile's grid (or ``grid``) into ``store``; runs already stored are skipped.
+
+    Returns
+    -------
+    (study.Store, study.Summary)
+    """
+    store = store if store is not None else open_store()
+    grid_obj = study.load_grid(grid or profile().analysis.grid)
+    summary = study.run(grid_obj, store, progress=progress, workers=1)
+    return store, summary
+
+
+def factor_table(store, name: str) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """A table of §6.5–6.6 from the store: its long form and the thesis's layout.
+
+    Returns
+    -------
+    (long, display)
+        :func:`hri_workbench.analysis.tables.compare_factor` and
+        :func:`~hri_workbench.analysis.tables.layout`.
+    """
+    spec = tables.FACTOR_TABLES[name]
+    long = tables.compare_factor(store, spec, profile().name)
+    return long, tables.layout(long, spec)
+
+
+def beside_thesis(name: str, ours: pd.DataFrame) -> pd.DataFrame:
+    """Our table (the thesis's layout) beside the thesis's, rows of either kept.
+
+    Tables 6.2–6.10: column groups ``this run`` and ``thesis`` over (network, column). Tables
+    6.11–6.13: the published methods (``quoted``), the thesis's baselines and ours, as rows.
+    """
+    if name in PUBLISHED:
+        return pd.concat([PUBLISHED[name], ours])
+    theirs = THESIS_TABLES[name]
+    index = theirs.index.append(ours.index.difference(theirs.index, sort=False))
+    both = pd.concat({"this run": ours.reindex(index), "thesis": theirs.reindex(index)}, axis=1)
+    both = both.rename(index=lambda v: LABELS.get(v, v), level="variant")
+    return mark_not_run(both, "this run")
+
+
+def save_factor_table(store, name: str) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Build a table of §6.5–6.6, save it beside the thesis's (``<name>.json`` …); return both.
+
+    Returns
+    -------
+    (long, beside)
+        The long form (for the claims) and the table beside the thesis's (for the notebook).
+    """
+    long, ours = factor_table(store, name)
+    both = beside_thesis(name, ours)
+    save_table(name, both)
+    return long, both
+
+
+def positioning(store, name: str) -> pd.DataFrame:
+    """Tables 6.11–6.13 from the store, beside the published methods and the thesis's runs."""
+    return beside_thesis(name, tables.positioning_table(store, name, profile().name))
+
+
+def figure_6_4_table(store) -> pd.DataFrame:
+    """Fig. 6.4's data from the store (:func:`hri_workbench.analysis.tables.figure_6_4_data`)."""
+    return tables.figure_6_4_data(store, profile().name)
+
+
+def curves(store, factor: str) -> pd.DataFrame:
+    """Figs. 6.1 (``"optimizer"``) and 6.2 (``"batch_size"``): the stored loss curves."""
+    return tables.loss_curves(store, factor, profile().name)
