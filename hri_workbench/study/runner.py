@@ -1,0 +1,409 @@
+"""Running a grid: claim, submit to workers, record each result as it comes back.
+
+:func:`run` is the loop of the one process that owns the store (the runner): it registers the
+grid (refusing a changed grid or another version of its run, :class:`~.store.Store`), claims a
+few keys at a time, submits them to the workers, and writes each result with the release of its
+claim in one transaction; a progress bar shows done / total and the ETA. Workers only run
+:func:`execute` and return its outcome; they never touch the database.
+
+Where the runs go (``scheduler``):
+
+- ``None`` (default): a local :class:`concurrent.futures.ProcessPoolExecutor` of ``workers``
+  processes (default: the cores), started with ``spawn`` and each with one thread for torch and
+  the BLAS. It measured as fast as a ``dask.distributed.LocalCluster`` on the same CPU-bound
+  runs (``benchmarks/bench_study.py``) and starts in a fraction of its time, with fewer moving
+  parts. The workers die with the runner (Linux: ``PR_SET_PDEATHSIG``), so a killed runner
+  leaves no run going on behind its back.
+- ``"dask-local"``: a ``LocalCluster`` (one single-threaded worker process per core, scheduler on
+  127.0.0.1), for comparison.
+- ``"tcp://HOST:PORT"``: an existing Dask cluster (``dask scheduler`` / ``dask worker``, or
+  dask-jobqueue's ``SLURMCluster``), through ``dask.distributed.Client(address)``.
+
+A run in flight when the runner dies is run again by the next runner (its claim's owner is
+dead); a finished run is in the store and is never run again. A run that raises is recorded as
+``failed`` with its traceback and the others go on; failed runs are retried only with
+``retry_failed=True``. Ctrl-C stops the workers and releases the claims.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import ctypes
+import multiprocessing
+import os
+import platform
+import signal
+import socket
+import statistics
+import sys
+import time
+import traceback
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+from threadpoolctl import threadpool_limits
+
+from .. import __version__
+from ..profiles import n_cores, profile
+from ..progress import finish, progress_bar
+from ..validation import check_int
+from .grid import Grid, RunSpec, canonical_json
+from .registry import RunResult, load_run, lookup_run
+from .store import Owner, Store
+
+__all__ = ["Status", "Summary", "execute", "run", "status"]
+
+_RENEW_SECONDS = 60.0
+_WAIT_SECONDS = 5.0
+
+
+@dataclass
+class Summary:
+    """What one :func:`run` did.
+
+    Attributes
+    ----------
+    grid : str
+    total : int
+        Runs of the grid.
+    done_before : int
+        Runs already stored (done, or failed and not retried) when it started.
+    ran, failed : int
+        Runs it ran, and how many of them failed.
+    held_by_others : int
+        Runs it left to another live runner holding their claims.
+    seconds : float
+        Wall time.
+    """
+
+    grid: str
+    total: int
+    done_before: int
+    ran: int = 0
+    failed: int = 0
+    held_by_others: int = 0
+    seconds: float = 0.0
+
+    @property
+    def nothing_to_do(self) -> bool:
+        """Whether every run was already stored (or held by another runner)."""
+        return self.ran == 0
+
+
+@dataclass
+class Status:
+    """A grid's state in a store (:func:`status`).
+
+    Attributes
+    ----------
+    done, failed, todo, total : int
+    running : int
+        Runs claimed by a live runner now.
+    eta_seconds : float or None
+        The mean run time so far × the runs to do ÷ the workers (None before any run ends).
+    failures : list of dict
+        The failed runs: ``key``, ``config``, ``seed``, ``error`` (the traceback).
+    """
+
+    done: int
+    failed: int
+    todo: int
+    total: int
+    running: int = 0
+    eta_seconds: float | None = None
+    failures: list = field(default_factory=list)
+
+
+# -- the worker side ---------------------------------------------------------------------------
+
+
+def _versions() -> dict[str, str]:
+    out = {
+        "hri_workbench": __version__,
+        "numpy": np.__version__,
+        "python": platform.python_version(),
+    }
+    torch = sys.modules.get("torch")  # the version of torch if the run used it
+    if torch is not None:
+        out["torch"] = torch.__version__
+    return out
+
+
+def _one_thread() -> None:
+    """One thread for torch (when loaded), the BLAS and the package's own settings."""
+    os.environ["HRI_NUM_THREADS"] = "1"
+    torch = sys.modules.get("torch")
+    if torch is not None:
+        torch.set_num_threads(1)
+
+
+def _check_result(result) -> RunResult:
+    if not isinstance(result, RunResult):
+        raise TypeError(f"a run function must return a study.RunResult, got {type(result)!r}")
+    result.metrics = {str(k): float(v) for k, v in result.metrics.items()}
+    result.arrays = {str(k): np.asarray(v) for k, v in result.arrays.items()}
+    canonical_json(result.info)  # raises when the info is not JSON-able
+    return result
+
+
+def execute(task: Mapping) -> dict:
+    """Run one task in a worker and return its outcome (never raises for the run's own errors).
+
+    ``task``: ``target`` (``module:function``), ``config``, ``seed``, ``profile``. The outcome:
+    ``status`` (``done``/``failed``), ``metrics``, ``arrays``, ``info``, ``error`` (the
+    traceback), ``seconds`` (the run function alone), ``profile``, ``versions``, ``host``,
+    ``started``, ``finished``.
+    """
+    os.environ["HRI_PROFILE"] = task["profile"]
+    _one_thread()
+    started = time.time()
+    t0 = time.perf_counter()
+    out = {"metrics": {}, "arrays": {}, "info": {}, "error": None}
+    try:
+        fn = load_run(task["target"])
+        with threadpool_limits(1):
+            result = _check_result(fn(dict(task["config"]), int(task["seed"])))
+        out.update(status="done", metrics=result.metrics, arrays=result.arrays, info=result.info)
+    except Exception:  # a failing run is a result, recorded with its traceback
+        out.update(status="failed", error=traceback.format_exc())
+    out.update(
+        seconds=time.perf_counter() - t0,
+        profile=task["profile"],
+        versions=_versions(),
+        host=socket.gethostname(),
+        started=started,
+        finished=time.time(),
+    )
+    return out
+
+
+def _init_local_worker() -> None:
+    """A local pool worker: one thread, and dies with its runner (Linux)."""
+    os.environ["HRI_NUM_THREADS"] = "1"
+    os.environ["OMP_NUM_THREADS"] = "1"
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the runner's to handle
+    if sys.platform.startswith("linux"):
+        libc = ctypes.CDLL("libc.so.6", use_errno=True)
+        libc.prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+        if os.getppid() == 1:  # the runner died before the prctl
+            os._exit(1)
+
+
+# -- the pools ---------------------------------------------------------------------------------
+
+
+class _LocalPool:
+    """A process pool behind the small interface the loop needs (submit, wait, capacity)."""
+
+    def __init__(self, workers: int) -> None:
+        self.capacity = workers
+        self.pool = cf.ProcessPoolExecutor(
+            workers, mp_context=multiprocessing.get_context("spawn"), initializer=_init_local_worker
+        )
+
+    def submit(self, task: dict):
+        return self.pool.submit(execute, task)
+
+    @staticmethod
+    def wait(pending, timeout: float):
+        return cf.wait(pending, timeout=timeout, return_when=cf.FIRST_COMPLETED)[0]
+
+    def close(self, abort: bool = False) -> None:
+        if abort:
+            # ProcessPoolExecutor has no public way to stop running calls before Python 3.14
+            for proc in list((self.pool._processes or {}).values()):
+                proc.kill()
+        self.pool.shutdown(wait=True, cancel_futures=True)
+
+
+class _DaskPool:
+    """A ``dask.distributed`` client: to a cluster at ``address``, or a local cluster."""
+
+    def __init__(self, address: str | None, workers: int | None) -> None:
+        # dask.distributed loads only when a study uses it: it is heavy, and the default is local
+        from dask.distributed import Client, LocalCluster
+
+        self.cluster = None
+        if address is None:
+            self.cluster = LocalCluster(
+                n_workers=workers or n_cores(),
+                threads_per_worker=1,
+                processes=True,
+                host="127.0.0.1",
+                dashboard_address=None,
+            )
+            address = self.cluster.scheduler_address
+        self.client = Client(address)
+        self.capacity = workers or max(1, sum(self.client.nthreads().values()))
+
+    def submit(self, task: dict):
+        return self.client.submit(execute, task, pure=False)
+
+    @staticmethod
+    def wait(pending, timeout: float):
+        from dask.distributed import wait  # loaded with the client above
+
+        try:
+            return wait(list(pending), timeout=timeout, return_when="FIRST_COMPLETED").done
+        except TimeoutError:
+            return set()
+
+    def close(self, abort: bool = False) -> None:
+        self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()
+
+
+def _open_pool(scheduler: str | None, workers: int | None):
+    if scheduler is None:
+        return _LocalPool(workers or n_cores())
+    if scheduler == "dask-local":
+        return _DaskPool(None, workers)
+    if scheduler.startswith("tcp://"):
+        return _DaskPool(scheduler, workers)
+    raise ValueError(
+        f"scheduler must be None (local processes), 'dask-local' or 'tcp://HOST:PORT', "
+        f"got {scheduler!r}"
+    )
+
+
+# -- the runner --------------------------------------------------------------------------------
+
+
+def _prepare(grid: Grid, store: Store, run_profile: str, retry_failed: bool, allow_changed: bool):
+    """Register the grid; the specs still to run; refuse a store of another profile."""
+    store.register_grid(grid, allow_changed=allow_changed)
+    specs = grid.runs
+    stored = store.statuses(s.key for s in specs)
+    other = {k: p for k, p in store.profiles(stored).items() if p != run_profile}
+    if other:
+        key, prof = next(iter(other.items()))
+        raise ValueError(
+            f"grid {grid.name!r}: {len(other)} stored run(s) ran under profile {prof!r} "
+            f"(e.g. key {key[:12]}), this run uses {run_profile!r}; use another --store"
+        )
+    keep = {"done"} if retry_failed else {"done", "failed"}
+    todo = [s for s in specs if stored.get(s.key) not in keep]
+    return specs, todo, len(specs) - len(todo)
+
+
+def _task(spec: RunSpec, target: str, run_profile: str) -> dict:
+    return {"target": target, "config": spec.config, "seed": spec.seed, "profile": run_profile}
+
+
+def run(
+    grid: Grid,
+    store: Store | str | os.PathLike,
+    *,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    progress: bool = True,
+    profile_name: str | None = None,
+    retry_failed: bool = False,
+    allow_changed: bool = False,
+) -> Summary:
+    """Run every run of ``grid`` not yet in ``store``; return what was done.
+
+    Parameters
+    ----------
+    grid : Grid
+    store : Store or path
+    scheduler : str, optional
+        None (local processes), ``"dask-local"`` or ``"tcp://HOST:PORT"`` (module docstring).
+    workers : int, optional
+        Runs side by side (default: the cores, or the Dask cluster's threads).
+    progress : bool, default True
+    profile_name : str, optional
+        The profile the runs use (default: the grid's, else the active one). Recorded per run;
+        a store whose runs of this grid used another profile is refused.
+    retry_failed : bool, default False
+        Run failed runs again.
+    allow_changed : bool, default False
+        Accept a grid that differs from the one of its name in the store.
+
+    Returns
+    -------
+    Summary
+    """
+    if workers is not None:
+        check_int(workers, "workers", low=1)
+    store = store if isinstance(store, Store) else Store(store)
+    run_profile = profile(profile_name or grid.profile).name
+    target = lookup_run(grid.run, list(grid.modules)).target
+    start = time.perf_counter()
+    specs, todo, before = _prepare(grid, store, run_profile, retry_failed, allow_changed)
+    summary = Summary(grid.name, len(specs), before)
+    if not todo:
+        return summary
+    owner = Owner.this_process()
+    pool = _open_pool(scheduler, workers)
+    bar = progress_bar(total=len(todo), desc=grid.name, unit="run", disable=not progress)
+    aborted = True
+    try:
+        _loop(pool, store, owner, todo, target, run_profile, retry_failed, bar, summary)
+        aborted = False
+    finally:
+        pool.close(abort=aborted)
+        store.release(owner)
+        finish(bar)
+    summary.seconds = time.perf_counter() - start
+    return summary
+
+
+def _loop(pool, store, owner, todo, target, run_profile, retry_failed, bar, summary) -> None:
+    """Claim, submit, record, until nothing is left that this runner may run."""
+    remaining = list(todo)
+    pending: dict = {}
+    last_renew = time.monotonic()
+    while remaining or pending:
+        free = pool.capacity * 2 - len(pending)
+        if remaining and free > 0:
+            claimed, skipped = store.claim(remaining, owner, free, retry_failed=retry_failed)
+            gone = skipped | {s.key for s in claimed}
+            summary.held_by_others += sum(1 for s in remaining if s.key in skipped)
+            remaining = [s for s in remaining if s.key not in gone]
+            for spec in claimed:
+                pending[pool.submit(_task(spec, target, run_profile))] = spec
+            if skipped:
+                bar.total = max(bar.n, bar.total - len(skipped))
+                bar.refresh()
+        if not pending:
+            break
+        for fut in pool.wait(pending, _WAIT_SECONDS):
+            spec = pending.pop(fut)
+            outcome = fut.result()
+            store.record(spec, outcome, owner)
+            summary.ran += 1
+            summary.failed += outcome["status"] == "failed"
+            bar.update(1)
+            if summary.failed:
+                bar.set_postfix(failed=summary.failed)
+        if time.monotonic() - last_renew > _RENEW_SECONDS:
+            store.renew(owner)
+            last_renew = time.monotonic()
+
+
+def status(grid: Grid, store: Store | str | os.PathLike, *, workers: int | None = None) -> Status:
+    """Done / failed / to do of ``grid`` in ``store``, the runs in flight and an ETA.
+
+    The ETA is the mean time of the grid's finished runs × the runs left ÷ ``workers``
+    (default: the cores of this machine).
+    """
+    store = store if isinstance(store, Store) else Store(store)
+    specs = grid.runs
+    stored = store.statuses(s.key for s in specs)
+    done = sum(1 for s in specs if stored.get(s.key) == "done")
+    failed = sum(1 for s in specs if stored.get(s.key) == "failed")
+    keys = {s.key for s in specs}
+    running = sum(1 for k in store.live_claims() if k in keys)
+    todo = len(specs) - done - failed
+    seconds = [s for s in store.seconds(grid.name)]
+    eta = None
+    if seconds:
+        eta = statistics.fmean(seconds) * todo / (workers or n_cores())
+    failures = []
+    if failed:
+        frame = store.failed(grid.name)
+        failures = frame[frame["key"].isin(keys)].to_dict("records")
+    return Status(done, failed, todo, len(specs), running, eta, failures)
