@@ -14,6 +14,9 @@
 ``hri-workbench check-notebooks [PATH ...]``
     Fail (status 1), naming them, when notebooks hold stored outputs (default: every notebook
     under ``notebooks/``); ``make lint`` and the pre-commit hook run it.
+``hri-workbench study run GRID | status GRID | table NAME``
+    The study engine (:mod:`hri_workbench.study.cli`): run a grid of (configuration, seed) runs
+    into a SQLite store, locally or on a Dask cluster, resumable; its status; its tables.
 """
 
 from __future__ import annotations
@@ -35,6 +38,7 @@ from .notebooks import (
 )
 from .paths import reports_root
 from .profiles import PROFILE_NAMES, profile
+from .study.cli import add_study_parser
 
 __all__ = ["main"]
 
@@ -160,6 +164,8 @@ def _parser() -> argparse.ArgumentParser:
     check = sub.add_parser("check-notebooks", help="fail on notebooks with stored outputs")
     check.add_argument("paths", nargs="*", type=Path, help="notebooks (default: notebooks/)")
     check.set_defaults(func=_check_notebooks)
+
+    add_study_parser(sub)
     return parser
 
 

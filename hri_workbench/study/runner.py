@@ -9,11 +9,11 @@ claim in one transaction; a progress bar shows done / total and the ETA. Workers
 Where the runs go (``scheduler``):
 
 - ``None`` (default): a local :class:`concurrent.futures.ProcessPoolExecutor` of ``workers``
-  processes (default: the cores), started with ``spawn`` and each with one thread for torch and
+  processes (default: the cores), started by a ``forkserver`` and each with one thread for torch and
   the BLAS. It measured as fast as a ``dask.distributed.LocalCluster`` on the same CPU-bound
   runs (``benchmarks/bench_study.py``) and starts in a fraction of its time, with fewer moving
-  parts. The workers die with the runner (Linux: ``PR_SET_PDEATHSIG``), so a killed runner
-  leaves no run going on behind its back.
+  parts. The workers end with the runner (a watchdog thread in each), so a killed runner leaves
+  no run going on behind its back.
 - ``"dask-local"``: a ``LocalCluster`` (one single-threaded worker process per core, scheduler on
   127.0.0.1), for comparison.
 - ``"tcp://HOST:PORT"``: an existing Dask cluster (``dask scheduler`` / ``dask worker``, or
@@ -36,12 +36,14 @@ import signal
 import socket
 import statistics
 import sys
+import threading
 import time
 import traceback
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
+import psutil
 from threadpoolctl import threadpool_limits
 
 from .. import __version__
@@ -178,16 +180,33 @@ def execute(task: Mapping) -> dict:
     return out
 
 
-def _init_local_worker() -> None:
-    """A local pool worker: one thread, and dies with its runner (Linux)."""
+def _watch_runner(pid: int, start: float) -> None:
+    """End this worker as soon as its runner is gone (killed: nobody would record its result)."""
+    while True:
+        try:
+            runner = psutil.Process(pid)
+            gone = runner.create_time() != start or runner.status() == psutil.STATUS_ZOMBIE
+        except psutil.NoSuchProcess:
+            gone = True
+        if gone:
+            os._exit(1)
+        time.sleep(0.1)
+
+
+def _init_local_worker(runner_pid: int, runner_start: float) -> None:
+    """A local pool worker: one thread, and ends with its runner.
+
+    The workers' parent is the forkserver, which may outlive a killed runner for a while; a
+    watchdog thread ends the worker instead (and, on Linux, ``PR_SET_PDEATHSIG`` when its parent
+    dies).
+    """
     os.environ["HRI_NUM_THREADS"] = "1"
     os.environ["OMP_NUM_THREADS"] = "1"
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the runner's to handle
     if sys.platform.startswith("linux"):
         libc = ctypes.CDLL("libc.so.6", use_errno=True)
         libc.prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
-        if os.getppid() == 1:  # the runner died before the prctl
-            os._exit(1)
+    threading.Thread(target=_watch_runner, args=(runner_pid, runner_start), daemon=True).start()
 
 
 # -- the pools ---------------------------------------------------------------------------------
@@ -198,8 +217,16 @@ class _LocalPool:
 
     def __init__(self, workers: int) -> None:
         self.capacity = workers
+        # forkserver: fresh workers (no threads of the runner inherited, unlike fork) that start
+        # fast (this module and the command line's imports are loaded once, in the server)
+        context = multiprocessing.get_context("forkserver")
+        context.set_forkserver_preload([__name__, "hri_workbench.cli"])
+        me = psutil.Process()
         self.pool = cf.ProcessPoolExecutor(
-            workers, mp_context=multiprocessing.get_context("spawn"), initializer=_init_local_worker
+            workers,
+            mp_context=context,
+            initializer=_init_local_worker,
+            initargs=(me.pid, me.create_time()),
         )
 
     def submit(self, task: dict):
@@ -398,7 +425,7 @@ def status(grid: Grid, store: Store | str | os.PathLike, *, workers: int | None 
     keys = {s.key for s in specs}
     running = sum(1 for k in store.live_claims() if k in keys)
     todo = len(specs) - done - failed
-    seconds = [s for s in store.seconds(grid.name)]
+    seconds = store.seconds(keys)
     eta = None
     if seconds:
         eta = statistics.fmean(seconds) * todo / (workers or n_cores())

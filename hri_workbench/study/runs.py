@@ -48,7 +48,9 @@ def noise(config: dict, seed: int) -> RunResult:
     if config.get("fail"):
         raise RuntimeError(f"demo.noise failed on purpose (seed {seed})")
     rng = np.random.default_rng(seed)
-    errors = np.abs(rng.normal(scale=float(config.get("scale", 1.0)), size=int(config.get("n", 100))))
+    errors = np.abs(
+        rng.normal(scale=float(config.get("scale", 1.0)), size=int(config.get("n", 100)))
+    )
     curve = np.linspace(1.0, 0.1, 5) * errors.mean()
     _log(config.get("log"), f"end {tag} {os.getpid()}")
     return RunResult(

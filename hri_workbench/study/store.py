@@ -400,14 +400,16 @@ class Store:
         out["config"] = [json.loads(c) for c in out["config"]]
         return out.reset_index(drop=True)
 
-    def seconds(self, grid: str) -> list[float]:
-        """The run times of the grid's finished runs."""
-        rows = self.conn.execute(
-            "SELECT seconds FROM runs WHERE status = 'done' AND seconds IS NOT NULL AND key IN "
-            "(SELECT key FROM grid_runs WHERE grid = ?)",
-            (grid,),
-        )
-        return [r[0] for r in rows]
+    def seconds(self, keys: Iterable[str]) -> list[float]:
+        """The run times of the finished runs among ``keys``."""
+        keys = list(keys)
+        out = []
+        for i in range(0, len(keys), 900):
+            part = keys[i : i + 900]
+            marks = ",".join("?" * len(part))
+            query = f"SELECT seconds FROM runs WHERE status = 'done' AND key IN ({marks})"
+            out += [r[0] for r in self.conn.execute(query, part) if r[0] is not None]
+        return out
 
     def profiles(self, keys: Iterable[str]) -> dict[str, str]:
         """The profile each stored run of ``keys`` ran under."""

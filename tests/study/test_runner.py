@@ -1,0 +1,136 @@
+import os
+import signal
+import time
+from collections import Counter
+
+import psutil
+import pytest
+from dask.distributed import LocalCluster
+
+from hri_workbench import study
+from hri_workbench.study import Grid, load_grid
+from hri_workbench.study.runs import demo_log
+
+from .conftest import noise_grid_text, start_runner
+
+
+def test_a_failing_run_is_recorded_with_its_traceback_and_the_others_go_on(store, tmp_path):
+    configs = [{"tag": "a"}, {"tag": "b", "fail": True}, {"tag": "c"}]
+    grid = Grid.from_configs("g", run="demo.noise", configs=configs, seeds=2)
+    summary = study.run(grid, store, workers=2, progress=False)
+    assert (summary.ran, summary.failed) == (6, 2)
+    st = study.status(grid, store)
+    assert (st.done, st.failed, st.todo, st.total) == (4, 2, 0, 6)
+    assert len(st.failures) == 2
+    assert "RuntimeError: demo.noise failed on purpose" in st.failures[0]["error"]
+    assert "Traceback" in st.failures[0]["error"]
+    again = study.run(grid, store, progress=False)
+    assert again.nothing_to_do and again.done_before == 6
+    retried = study.run(grid, store, workers=1, progress=False, retry_failed=True)
+    assert (retried.ran, retried.failed) == (2, 2)
+
+
+def test_status_counts_what_is_left_and_estimates_its_time(store):
+    one = Grid.from_configs("one", run="demo.noise", configs=[{"tag": "a", "sleep": 0.1}])
+    both = Grid.from_configs(
+        "both", run="demo.noise", configs=[{"tag": "a", "sleep": 0.1}, {"tag": "b"}], seeds=[0]
+    )
+    assert study.status(both, store).eta_seconds is None
+    study.run(one, store, workers=1, progress=False)
+    st = study.status(both, store, workers=1)
+    assert (st.done, st.todo, st.total, st.running) == (1, 1, 2, 0)
+    seconds = store.results()["seconds"].iloc[0]
+    assert st.eta_seconds == pytest.approx(seconds) and seconds >= 0.1
+
+
+def test_a_store_of_another_profile_is_refused(store):
+    grid = Grid.from_configs("g", run="demo.noise", configs=[{"tag": "a"}])
+    study.run(grid, store, workers=1, progress=False, profile_name="ci")
+    with pytest.raises(ValueError, match=r"ran under profile .ci.*uses .class."):
+        study.run(grid, store, workers=1, progress=False, profile_name="class")
+
+
+def running(pid: int) -> bool:
+    try:
+        return psutil.Process(pid).status() != psutil.STATUS_ZOMBIE
+    except psutil.NoSuchProcess:
+        return False
+
+
+def wait_for(predicate, timeout=60.0):
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if predicate():
+            return True
+        time.sleep(0.05)
+    raise AssertionError("timed out")
+
+
+def test_a_runner_killed_with_sigkill_resumes_without_rerunning_or_losing_a_run(
+    write_grid, tmp_path
+):
+    log = tmp_path / "log.txt"
+    path = write_grid(noise_grid_text("kill", log, 10, sleep=0.3))
+    store_path = tmp_path / "s.sqlite"
+    keys = [r.key for r in load_grid(path).runs]
+    proc = start_runner(path, store_path, "--workers", "2")
+    store = study.Store(store_path)
+    try:
+        wait_for(lambda: store_path.exists() and len(store.statuses(keys)) >= 3)
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait()
+        worker_pids = {int(line.split()[2]) for line in log.read_text().splitlines()}
+        time.sleep(1.0)  # the workers die with their runner (a run in flight is not recorded)
+        assert not [p for p in worker_pids if running(p)]
+        before = set(store.statuses(keys))
+        n_lines = len(demo_log(log))
+        assert 3 <= len(before) < 10
+        again = start_runner(path, store_path, "--workers", "2")
+        _out, err = again.communicate(timeout=120)
+        assert again.returncode == 0, err
+    finally:
+        proc.kill()
+    stored = store.statuses(keys)
+    assert set(stored) == set(keys) and set(stored.values()) == {"done"}
+    assert len(store.results(grid="kill")) == 10
+    grid_tags = {f"t{i}/0": key for i, key in enumerate(keys)}
+    after = demo_log(log)[n_lines:]
+    rerun = {grid_tags[tag] for event, tag in after if event == "start"}
+    assert not rerun & before  # no run finished before the kill ran again
+    assert {t for e, t in demo_log(log) if e == "end"} == set(grid_tags)
+
+
+def test_two_runners_on_one_store_never_run_the_same_key(write_grid, tmp_path):
+    log = tmp_path / "log.txt"
+    path = write_grid(noise_grid_text("two", log, 10, sleep=0.2))
+    store_path = tmp_path / "s.sqlite"
+    procs = [start_runner(path, store_path, "--workers", "1") for _ in range(2)]
+    for proc in procs:
+        _, err = proc.communicate(timeout=120)
+        assert proc.returncode == 0, err
+    starts = Counter(tag for event, tag in demo_log(log) if event == "start")
+    assert len(starts) == 10 and set(starts.values()) == {1}
+    assert len(study.Store(store_path).results(grid="two")) == 10
+
+
+def test_runs_go_to_an_existing_dask_cluster_given_its_address(store, monkeypatch):
+    monkeypatch.setenv("HRI_PROFILE", "ci")  # the in-process workers set it for their runs
+    grid = Grid.from_configs("g", run="demo.noise", configs=[{"tag": "a"}, {"tag": "b"}], seeds=2)
+    with LocalCluster(
+        n_workers=1,
+        threads_per_worker=2,
+        processes=False,
+        protocol="tcp",
+        host="127.0.0.1",
+        dashboard_address=None,
+    ) as cluster:
+        assert cluster.scheduler_address.startswith("tcp://127.0.0.1:")
+        summary = study.run(grid, store, scheduler=cluster.scheduler_address, progress=False)
+    assert (summary.ran, summary.failed) == (4, 0)
+    assert study.status(grid, store).done == 4
+
+
+def test_an_unknown_scheduler_is_refused(store):
+    grid = Grid.from_configs("g", run="demo.noise", configs=[{"tag": "a"}])
+    with pytest.raises(ValueError, match="scheduler must be None"):
+        study.run(grid, store, scheduler="http://x", progress=False)
