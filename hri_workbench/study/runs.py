@@ -3,7 +3,16 @@
 - ``demo.noise`` and ``demo.busy``: small runs without science, for the ``demo`` grid, the
   engine's tests and ``benchmarks/bench_study.py``; ``demo.noise`` can sleep, fail on purpose
   and log its start and end to a file (what the kill-and-resume tests read).
+- ``gaze.train``: one DQN training of chapter 3 (Tables 3.1–3.4, Fig. 3.5), wrapping
+  :func:`hri_workbench.gaze.experiments.train_run`; the ``gaze-full`` grid.
+- ``inverse.table_4_2_cell``: one cell of Table 4.2 (the proposal with K components on one data
+  set, one run), wrapping :func:`hri_workbench.inverse.experiments.table_4_2_cell`; the
+  ``inverse-full`` grid.
 - the table ``demo``: the ``demo`` grid's mean error per configuration.
+
+The wrappers are thin: the sizes come from the run's profile (``hw.profile().gaze``,
+``.inverse``, ``.regression``), the seed is the run's index, and what the chapter's tables need
+is returned as metrics and arrays.
 
 Chapter 6's run (``analysis.deep_regression``) and tables are registered by its own modules
 (:data:`hri_workbench.study.registry.PROVIDERS`).
@@ -15,13 +24,19 @@ import os
 import time
 from pathlib import Path
 
+from functools import cache
+
 import numpy as np
 import pandas as pd
+
+from ..profiles import profile
 
 from .registry import RunResult, register, table
 from .store import Store
 
-__all__ = ["busy", "demo_table", "noise"]
+__all__ = ["busy", "demo_table", "gaze_train", "inverse_table_4_2_cell", "noise"]
+
+_DQN_SETTINGS = ("window", "gamma", "lstm_size")
 
 
 def _log(path: str | None, line: str) -> None:
@@ -73,6 +88,76 @@ def busy(config: dict, seed: int) -> RunResult:
     for _ in range(int(config.get("steps", 2000))):
         x = np.tanh(a @ x)
     return RunResult(metrics={"checksum": float(x.sum())})
+
+
+@register("gaze.train", version="1")
+def gaze_train(config: dict, seed: int) -> RunResult:
+    """One DQN of chapter 3 trained and evaluated (§3.6.4): Table 3.4's cells, Tables 3.1–3.3.
+
+    ``config``: ``net`` and ``reward`` (Table 3.4), optionally ``landmarks`` (Fig. 3.5) and one
+    of ``window``, ``gamma``, ``lstm_size`` (Tables 3.1–3.3); the sizes are the profile's
+    (``hw.profile().gaze``). Metrics: ``final`` (the mean reward over the last training steps,
+    the thesis's score) and ``greedy``; arrays: ``episodes`` (the greedy policy's mean reward
+    per evaluation episode).
+    """
+    from ..gaze import experiments  # local: torch and the simulator load only for this run
+
+    overrides = {k: config[k] for k in _DQN_SETTINGS if k in config}
+    run = experiments.train_run(
+        config["net"],
+        config["reward"],
+        seed,
+        profile().gaze,
+        landmarks=config.get("landmarks", "body"),
+        **overrides,
+    )
+    info = {k: v for k, v in run.info.items() if isinstance(v, str | int | float)}
+    return RunResult(
+        metrics={"final": run.final, "greedy": run.greedy},
+        arrays={"episodes": np.asarray(run.episodes)},
+        info=info,
+    )
+
+
+@cache
+def _inverse_setup(profile_name: str):
+    """Chapter 4's shared setup (pretrained VGG-16, sizes) for a profile, once per worker."""
+    from ..inverse.methods import Setup  # local: torch loads only for chapter 4's runs
+    from ..regression.pretraining import pretrained_backbone
+
+    prof = profile(profile_name)
+    reg = prof.regression
+    backbone, pretrained = pretrained_backbone(reg, progress=False)
+    setup = Setup(
+        backbone,
+        pretrained.state_dict,
+        prof.inverse,
+        batch_size=reg.batch_size,
+        max_epochs=reg.max_epochs,
+        patience=reg.patience,
+        n_jobs=1,
+    )
+    return setup, reg.image_size
+
+
+@register("inverse.table_4_2_cell", version="1")
+def inverse_table_4_2_cell(config: dict, seed: int) -> RunResult:
+    """One cell of Table 4.2 (§4.5): the proposal with ``config["K"]`` components on
+    ``config["dataset"]`` (``biwi``, ``s2g``, ``ssv``), run ``seed``.
+
+    Metrics: ``mae`` (the mean of the three angles) and ``mae_<angle>``; arrays: ``errors``
+    (per-image MAE, the paired samples of the Wilcoxon tests) and ``predictions``.
+    """
+    from ..inverse import experiments  # local: torch loads only for chapter 4's runs
+
+    setup, image_size = _inverse_setup(profile().name)
+    r = experiments.table_4_2_cell(config["dataset"], seed, int(config["K"]), setup, image_size)
+    metrics = {"mae" if k == "mean" else f"mae_{k}": float(v) for k, v in r.mae.items()}
+    return RunResult(
+        metrics=metrics,
+        arrays={"errors": np.asarray(r.errors), "predictions": np.asarray(r.predictions)},
+        info={"method": r.method, "fit_seconds": float(r.seconds)},
+    )
 
 
 @table("demo")
