@@ -20,7 +20,8 @@ __all__ = ["Profile", "__version__", "profile", "seed_everything"]
 
 # for dir(): the shared modules and the chapter folders
 _SUBMODULES = {
-    *("cli", "notebooks", "paths", "profiles", "reports", "stats", "validation", "widgets"),
+    *("cli", "notebooks", "paths", "profiles", "reports", "stats", "study", "validation"),
+    "widgets",
     *("data", "regression", "activity", "gaze", "inverse", "robust"),
 }
 
