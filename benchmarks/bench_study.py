@@ -50,7 +50,7 @@ def overhead(tmp: Path, n_runs: int, sleep: float) -> None:
 def scaling(tmp: Path, n_runs: int, steps: int) -> None:
     configs = [{"steps": steps, "i": i} for i in range(n_runs)]
     for scheduler in (None, "dask-local"):
-        times = {}
+        times, per_run = {}, {}
         for workers in (1, 2):
             name = f"scaling-{scheduler}-{workers}"
             grid = Grid.from_configs(name, run="demo.busy", configs=configs)
@@ -58,11 +58,12 @@ def scaling(tmp: Path, n_runs: int, steps: int) -> None:
             start = time.perf_counter()
             study.run(grid, store, scheduler=scheduler, workers=workers, progress=False)
             times[workers] = time.perf_counter() - start
-            per_run = store.results(grid=name)["seconds"].mean()
+            per_run[workers] = store.results(grid=name)["seconds"].mean()
         label = scheduler or "process pool"
         print(
-            f"scaling ({label}): {n_runs} runs of {per_run:.2f} s: 1 worker {times[1]:.1f} s, "
-            f"2 workers {times[2]:.1f} s, ratio {times[1] / times[2]:.2f}"
+            f"scaling ({label}): {n_runs} runs: 1 worker {times[1]:.1f} s "
+            f"({per_run[1]:.2f} s a run), 2 workers {times[2]:.1f} s ({per_run[2]:.2f} s a run), "
+            f"ratio {times[1] / times[2]:.2f}"
         )
 
 

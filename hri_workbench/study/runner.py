@@ -218,9 +218,11 @@ class _LocalPool:
     def __init__(self, workers: int) -> None:
         self.capacity = workers
         # forkserver: fresh workers (no threads of the runner inherited, unlike fork) that start
-        # fast (this module and the command line's imports are loaded once, in the server)
+        # fast: this module and the main module (which each worker imports again) are loaded
+        # once, in the server
         context = multiprocessing.get_context("forkserver")
-        context.set_forkserver_preload([__name__, "hri_workbench.cli"])
+        main_spec = getattr(sys.modules.get("__main__"), "__spec__", None)
+        context.set_forkserver_preload([__name__, getattr(main_spec, "name", None) or "__main__"])
         me = psutil.Process()
         self.pool = cf.ProcessPoolExecutor(
             workers,

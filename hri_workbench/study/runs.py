@@ -22,15 +22,13 @@ from __future__ import annotations
 
 import os
 import time
-from pathlib import Path
-
 from functools import cache
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
 from ..profiles import profile
-
 from .registry import RunResult, register, table
 from .store import Store
 
@@ -142,8 +140,9 @@ def _inverse_setup(profile_name: str):
 
 @register("inverse.table_4_2_cell", version="1")
 def inverse_table_4_2_cell(config: dict, seed: int) -> RunResult:
-    """One cell of Table 4.2 (§4.5): the proposal with ``config["K"]`` components on
-    ``config["dataset"]`` (``biwi``, ``s2g``, ``ssv``), run ``seed``.
+    """One cell of Table 4.2 (§4.5): the proposal with K components on one data set, one run.
+
+    ``config``: ``K`` and ``dataset`` (``biwi``, ``s2g``, ``ssv``); the run is ``seed``.
 
     Metrics: ``mae`` (the mean of the three angles) and ``mae_<angle>``; arrays: ``errors``
     (per-image MAE, the paired samples of the Wilcoxon tests) and ``predictions``.

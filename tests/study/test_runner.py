@@ -80,8 +80,8 @@ def test_a_runner_killed_with_sigkill_resumes_without_rerunning_or_losing_a_run(
         os.kill(proc.pid, signal.SIGKILL)
         proc.wait()
         worker_pids = {int(line.split()[2]) for line in log.read_text().splitlines()}
-        time.sleep(1.0)  # the workers die with their runner (a run in flight is not recorded)
-        assert not [p for p in worker_pids if running(p)]
+        # the workers end with their runner (a run in flight is not recorded)
+        wait_for(lambda: not [p for p in worker_pids if running(p)], timeout=20)
         before = set(store.statuses(keys))
         n_lines = len(demo_log(log))
         assert 3 <= len(before) < 10
@@ -134,3 +134,20 @@ def test_an_unknown_scheduler_is_refused(store):
     grid = Grid.from_configs("g", run="demo.noise", configs=[{"tag": "a"}])
     with pytest.raises(ValueError, match="scheduler must be None"):
         study.run(grid, store, scheduler="http://x", progress=False)
+
+
+def test_ctrl_c_stops_the_runner_and_releases_its_claims(write_grid, tmp_path):
+    log = tmp_path / "log.txt"
+    path = write_grid(noise_grid_text("int", log, 6, sleep=2.0))
+    store_path = tmp_path / "s.sqlite"
+    proc = start_runner(path, store_path, "--workers", "2")
+    try:
+        wait_for(lambda: log.exists() and "start" in log.read_text())
+        os.kill(proc.pid, signal.SIGINT)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+    assert proc.returncode == 130 and "claims released" in err
+    store = study.Store(store_path)
+    assert store.conn.execute("SELECT count(*) FROM claims").fetchone()[0] == 0
+    assert len(store.results(grid="int")) < 6
