@@ -10,8 +10,11 @@ Functions are registered by import, with :func:`register`::
 and the registry records where each one lives (``"module:function"``), so that a worker on
 another machine, which only has the package installed, imports the function from its module
 (:func:`load_run`). A name not registered yet is looked up by importing, in order, the modules
-of ``HRI_STUDY_MODULES`` (comma-separated; a user's own runs), then :data:`PROVIDERS` (the
-package's modules that register runs and tables). The version string is part of every run's key
+of ``HRI_STUDY_MODULES`` (comma-separated; a user's own runs), the grid's ``modules``, the
+package folder named by the run's prefix (``hri_workbench.analysis``, its ``runs`` and ``study``
+modules for ``"analysis.…"``), then :data:`PROVIDERS` (the package's modules that register runs
+and tables). A run function must live in an importable module (not a notebook's cell), since
+each worker imports it by name. The version string is part of every run's key
 (:mod:`hri_workbench.study.grid`): change it when the function's results would change.
 
 Tables work the same way (:func:`table`, :func:`load_table`), for ``hri-workbench study table
@@ -160,9 +163,15 @@ def registered_tables() -> dict[str, Callable]:
 
 
 def lookup_run(name: str, modules: list[str] | None = None) -> RegisteredRun:
-    """The run registered as ``name``; a ``KeyError`` listing the known ones if there is none."""
+    """The run registered as ``name``; a ``KeyError`` listing the known ones if there is none.
+
+    Besides ``modules`` and the providers, a name ``"<folder>.<run>"`` looks in the package's
+    folder of that name: ``hri_workbench.<folder>``, then its ``runs`` and ``study`` modules.
+    """
     if name not in _RUNS:
-        _import_providers(modules)
+        folder = f"hri_workbench.{name.split('.')[0]}"
+        derived = [folder, f"{folder}.runs", f"{folder}.study"] if "." in name else []
+        _import_providers([*(modules or []), *derived])
     if name not in _RUNS:
         known = ", ".join(sorted(_RUNS)) or "none"
         raise KeyError(f"no run is registered as {name!r} (registered: {known})")
