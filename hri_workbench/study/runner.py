@@ -167,7 +167,7 @@ def execute(task: Mapping) -> dict:
         with threadpool_limits(1):
             result = _check_result(fn(dict(task["config"]), int(task["seed"])))
         out.update(status="done", metrics=result.metrics, arrays=result.arrays, info=result.info)
-    except Exception:  # a failing run is a result, recorded with its traceback
+    except (Exception, SystemExit):  # a failing run is a result, recorded with its traceback
         out.update(status="failed", error=traceback.format_exc())
     out.update(
         seconds=time.perf_counter() - t0,
