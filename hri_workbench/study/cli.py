@@ -21,11 +21,9 @@ from pathlib import Path
 
 from ..paths import reports_root
 from ..profiles import PROFILE_NAMES
-from ..reports import save_table
-from .grid import GridError, load_grid
-from .registry import load_table
-from .runner import run, status
-from .store import Store, StoreError
+
+# The engine (pandas, the store, the runner) loads in the study commands' handlers only, so that
+# the other ``hri-workbench`` commands do not pay for it.
 
 __all__ = ["add_study_parser", "default_store"]
 
@@ -49,6 +47,10 @@ def _duration(seconds: float | None) -> str:
 
 
 def _run(args: argparse.Namespace) -> int:
+    from .grid import GridError, load_grid  # local: see the note at the top
+    from .runner import run
+    from .store import Store, StoreError
+
     try:
         grid = load_grid(args.grid)
         summary = run(
@@ -77,6 +79,10 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _status(args: argparse.Namespace) -> int:
+    from .grid import GridError, load_grid  # local: see the note at the top
+    from .runner import status
+    from .store import Store
+
     try:
         grid = load_grid(args.grid)
         st = status(grid, Store(args.store or default_store()))
@@ -96,6 +102,10 @@ def _status(args: argparse.Namespace) -> int:
 
 
 def _table(args: argparse.Namespace) -> int:
+    from ..reports import save_table  # local: see the note at the top
+    from .registry import load_table
+    from .store import Store
+
     try:
         builder = load_table(args.name)
     except KeyError as exc:
