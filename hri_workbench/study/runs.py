@@ -8,7 +8,9 @@
 - ``inverse.table_4_2_cell``: one cell of Table 4.2 (the proposal with K components on one data
   set, one run), wrapping :func:`hri_workbench.inverse.experiments.table_4_2_cell`; the
   ``inverse-full`` grid.
-- the table ``demo``: the ``demo`` grid's mean error per configuration.
+- the tables ``demo`` (the ``demo`` grid's mean error per configuration), ``table_3_4`` and
+  ``table_4_2`` (from the runs of ``gaze-full`` and ``inverse-full``, laid out by the chapters'
+  own table functions, beside the thesis's numbers).
 
 The wrappers are thin: the sizes come from the run's profile (``hw.profile().gaze``,
 ``.inverse``, ``.regression``), the seed is the run's index, and what the chapter's tables need
@@ -32,7 +34,15 @@ from ..profiles import profile
 from .registry import RunResult, register, table
 from .store import Store
 
-__all__ = ["busy", "demo_table", "gaze_train", "inverse_table_4_2_cell", "noise"]
+__all__ = [
+    "busy",
+    "demo_table",
+    "gaze_table_3_4",
+    "gaze_train",
+    "inverse_table_4_2",
+    "inverse_table_4_2_cell",
+    "noise",
+]
 
 _DQN_SETTINGS = ("window", "gamma", "lstm_size")
 
@@ -175,3 +185,28 @@ def demo_log(path: str | os.PathLike) -> list[tuple[str, str]]:
     """The ``(event, tag)`` lines of a ``demo.noise`` log (``start``/``end``, ``tag/seed``)."""
     lines = Path(path).read_text().splitlines() if Path(path).exists() else []
     return [tuple(line.split()[:2]) for line in lines if line.strip()]
+
+
+@table("table_3_4")
+def gaze_table_3_4(store: Store) -> pd.DataFrame:
+    """Table 3.4 from the ``gaze-full`` runs: both scores per network and reward, thesis beside."""
+    from ..gaze import experiments  # local: torch and the simulator load only for chapter 3
+
+    frame = store.results(grid="gaze-full")
+    changed = [c for c in (*_DQN_SETTINGS, "landmarks") if c in frame]
+    plain = frame[frame[changed].isna().all(axis=1)] if changed else frame
+    if plain.empty:
+        raise ValueError(f"{store.path} holds no run of Table 3.4 (grid gaze-full)")
+    return experiments.table_3_4(plain.rename(columns={"seed": "run"}))
+
+
+@table("table_4_2")
+def inverse_table_4_2(store: Store) -> pd.DataFrame:
+    """Table 4.2 from the ``inverse-full`` runs: mean ± std over runs per data set and K."""
+    from ..inverse import tables  # local: torch loads only for chapter 4
+
+    frame = store.results(grid="inverse-full")
+    if frame.empty:
+        raise ValueError(f"{store.path} holds no run of Table 4.2 (grid inverse-full)")
+    names = {"mae": "mean", "mae_pitch": "pitch", "mae_yaw": "yaw", "mae_roll": "roll"}
+    return tables.summary_table(frame.rename(columns=names), ["dataset", "K"])

@@ -36,3 +36,30 @@ def test_the_package_runs_are_registered_with_an_importable_target(name):
 
     registered = lookup_run(name)
     assert load_run(registered.target) is registered.function
+
+
+def fill(store, name, metrics):
+    grid = load_grid(name)
+    store.register_grid(grid)
+    for spec in grid.runs:
+        outcome = {"status": "done", "metrics": metrics(spec), "profile": "full"}
+        store.record(spec, outcome)
+    return grid
+
+
+def test_table_3_4_is_built_from_the_gaze_runs_without_the_varied_rows(store):
+    from hri_workbench.study.registry import load_table
+
+    fill(store, "gaze-full", lambda s: {"final": 0.4 + 0.01 * s.seed, "greedy": 0.5})
+    out = load_table("table_3_4")(store)
+    cell = out[("this run", "final", "face")].loc["LFNet"]
+    assert cell == "0.42 ± 0.02"  # seeds 0-4 only: the window/gamma/LSTM rows are left out
+
+
+def test_table_4_2_is_built_from_the_inverse_runs(store):
+    from hri_workbench.study.registry import load_table
+
+    metrics = {"mae": 5.0, "mae_pitch": 4.0, "mae_yaw": 6.0, "mae_roll": 5.0}
+    fill(store, "inverse-full", lambda s: {**metrics, "mae": 5.0 + s.seed})
+    out = load_table("table_4_2")(store)
+    assert out.loc[("ssv", 10), "runs"] == 3 and out.loc[("ssv", 10), "mean"] == "6.00 ± 1.00"
