@@ -185,7 +185,9 @@ def _watch_runner(pid: int, start: float) -> None:
     while True:
         try:
             runner = psutil.Process(pid)
-            gone = runner.create_time() != start or runner.status() == psutil.STATUS_ZOMBIE
+            gone = (
+                abs(runner.create_time() - start) > 1e-2 or runner.status() == psutil.STATUS_ZOMBIE
+            )
         except psutil.NoSuchProcess:
             gone = True
         if gone:
