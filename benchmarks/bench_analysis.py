@@ -31,7 +31,7 @@ def main(profile_name: str) -> None:
             start = time.perf_counter()
             out = deep_regression({"problem": problem, "network": network, "profile": P.name}, 0)
             seconds[network] = time.perf_counter() - start
-            metrics = out.metrics if hasattr(out, "metrics") else out["metrics"]
+            metrics = out.metrics
             print(
                 f"  {problem:5s} {network:8s} {seconds[network]:7.1f} s  "
                 f"{3600 / seconds[network]:6.0f} runs/hour  "

@@ -19,6 +19,8 @@ from ..profiles import profile
 from ..reports import mark_not_run, save_table
 from . import tables
 from .preprocessing import LABELS
+from .problems import load_problem
+from .runs import pretrained_trunk
 from .thesis import PUBLISHED, THESIS_TABLES
 
 __all__ = [
@@ -29,6 +31,7 @@ __all__ = [
     "figure_6_4_table",
     "open_store",
     "positioning",
+    "prepare",
     "run_study",
     "save_factor_table",
 ]
@@ -53,8 +56,28 @@ def run_study(store: study.Store | None = None, grid: str | None = None, *, prog
     """
     store = store if store is not None else open_store()
     grid_obj = study.load_grid(grid or profile().analysis.grid)
-    summary = study.run(grid_obj, store, progress=progress, workers=1)
+    if study.status(grid_obj, store).todo:
+        prepare(grid_obj, progress=progress)
+    summary = study.run(grid_obj, store, progress=progress)
     return store, summary
+
+
+def prepare(grid: study.Grid, *, progress: bool = True) -> None:
+    """Render the problems and pretrain the networks that ``grid`` needs, in this process.
+
+    Both are cached on disk, so the engine's workers (one per core) load them instead of each
+    rendering and pretraining the same ones side by side.
+    """
+    active = profile(grid.profile)
+    for network in sorted({c["network"] for c in grid.configs}):
+        pretrained_trunk(network, active.regression)
+    for problem in sorted({c["problem"] for c in grid.configs}):
+        load_problem(
+            problem,
+            sizes=active.analysis,
+            image_size=active.regression.image_size,
+            progress=progress,
+        )
 
 
 def factor_table(store, name: str) -> tuple[pd.DataFrame, pd.DataFrame]:

@@ -40,6 +40,7 @@ import time
 
 import numpy as np
 
+from .. import study
 from ..profiles import profile
 from ..regression.backbones import BackboneConfig
 from ..regression.pretraining import PretrainConfig, pretrain_classification
@@ -216,7 +217,8 @@ def _metrics(problem: ProblemData, model: DeepRegressor) -> tuple[dict, dict]:
     return metrics, arrays
 
 
-def deep_regression(config: dict, seed: int):
+@study.register("analysis.deep_regression", version=RUN_VERSION)
+def deep_regression(config: dict, seed: int) -> study.RunResult:
     """Train one configuration of chapter 6 with one seed (the study's run function).
 
     Parameters
@@ -229,7 +231,7 @@ def deep_regression(config: dict, seed: int):
 
     Returns
     -------
-    RunResult
+    hri_workbench.study.RunResult
         ``metrics``: ``mae_train``, ``mae_val``, ``mae_test`` (own space), ``mae_test_common``
         (§6.6's common space), ``mse_train``, ``mse_val``, ``mse_test`` (own space, the
         training loss's units before standardisation), ``metric_test`` (Biwi: MAE in degrees;
@@ -268,8 +270,4 @@ def deep_regression(config: dict, seed: int):
         "n_test": len(problem.test),
         "seconds": time.perf_counter() - start,
     }
-    return _result(metrics, arrays, info)
-
-
-def _result(metrics: dict, arrays: dict, info: dict):
-    return {"metrics": metrics, "arrays": arrays, "info": info}
+    return study.RunResult(metrics=metrics, arrays=arrays, info=info)

@@ -25,6 +25,8 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from .. import study
+from ..profiles import profile
 from ..stats import compare, median_ci
 from .preprocessing import LABELS
 from .problems import BASELINE_PREPROCESSING, PROBLEMS
@@ -496,3 +498,27 @@ def loss_curves(store, factor: str, profile: str | None = None) -> pd.DataFrame:
 
 def _value(row: pd.Series, name: str):
     return row[name] if name in row.index else row[f"config.{name}"]
+
+
+# ``hri-workbench study table table_6_2`` …: each table built from a store with the runs of the
+# active profile (HRI_PROFILE, or the CLI's --profile), in the thesis's layout.
+def _factor_builder(spec: TableSpec) -> Callable:
+    def build(store) -> pd.DataFrame:
+        return layout(compare_factor(store, spec, profile().name), spec)
+
+    build.__doc__ = f"Thesis {spec.name.replace('_', ' ').replace('table 6 ', 'Table 6.')}."
+    return build
+
+
+def _positioning_builder(name: str) -> Callable:
+    def build(store) -> pd.DataFrame:
+        return positioning_table(store, name, profile().name)
+
+    return build
+
+
+for _name, _spec in FACTOR_TABLES.items():
+    study.table(_name)(_factor_builder(_spec))
+for _name in POSITIONING:
+    study.table(_name)(_positioning_builder(_name))
+study.table("fig_6_4")(lambda store: figure_6_4_data(store, profile().name))

@@ -33,7 +33,8 @@ def tiny_runs(monkeypatch, tiny_backbone):
 
 
 def _result(out):
-    return out if isinstance(out, dict) else {"metrics": out.metrics, "arrays": out.arrays}
+    assert isinstance(out, hw.study.RunResult)
+    return {"metrics": out.metrics, "arrays": out.arrays}
 
 
 def test_a_tiny_run_measures_every_column_of_the_tables(tiny_runs):
