@@ -21,7 +21,7 @@ from hri_workbench.analysis.runs import deep_regression, pretrained_trunk
 def main(profile_name: str) -> None:
     P = hw.profile(profile_name)
     for network in ("vgg16", "resnet50"):
-        pretrained_trunk(network, P.regression)
+        pretrained_trunk(network, P.regression, P.analysis.resnet_pretrain_epochs)
     for problem in PROBLEMS:
         load_problem(problem, sizes=P.analysis, image_size=P.regression.image_size)
     print(f"profile {profile_name}: seconds per run of the Table 6.1 baseline (1 process)")

@@ -70,7 +70,7 @@ def prepare(grid: study.Grid, *, progress: bool = True) -> None:
     """
     active = profile(grid.profile)
     for network in sorted({c["network"] for c in grid.configs}):
-        pretrained_trunk(network, active.regression)
+        pretrained_trunk(network, active.regression, active.analysis.resnet_pretrain_epochs)
     for problem in sorted({c["problem"] for c in grid.configs}):
         load_problem(
             problem,

@@ -58,6 +58,8 @@ FLD_VARIANTS: dict[str, float] = {"eps-0": 0.0, "eps-5": 5.0, "eps-15": 15.0, "e
 LABELS: dict[str, str] = {
     **{k: k.replace("mu", "μ") for k in BIWI_VARIANTS},
     **{k: k.replace("eps", "ε") for k in FLD_VARIANTS},
+    # Parse (:mod:`.bodies_problem`): the thesis's overlined α (aspect ratio not kept) and α
+    **{"squash-muPad": "squash-μPad", "keep-muPad": "keep-μPad"},
 }
 
 _MEAN_PIXEL = np.round(IMAGENET_MEAN_RGB).astype(np.uint8)  # §6.6: "the mean value of ImageNet"

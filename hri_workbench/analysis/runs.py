@@ -100,13 +100,17 @@ BASELINE_VARIANT = {
 
 
 @functools.lru_cache(maxsize=4)
-def pretrained_trunk(network: str, sizes: RegressionSizes) -> tuple[BackboneConfig, dict]:
+def pretrained_trunk(
+    network: str, sizes: RegressionSizes, resnet_epochs: int | None = None
+) -> tuple[BackboneConfig, dict]:
     """The pretrained trunk of ``network`` at the regression core's sizes (cached on disk).
 
     ImageNet weights cannot be fetched here (:mod:`hri_workbench.regression.pretraining`), so
     both networks are pretrained on the same pretext task, telling rendered people apart, with
-    ``sizes.pretrain_*``. VGG-16 is VGG-16-BN when ``sizes.conv_batch_norm`` (plain VGG-16 does
-    not learn from scratch); ResNet-50 has its own BatchNorm layers.
+    ``sizes.pretrain_*`` — ResNet-50 for ``resnet_epochs`` epochs when given
+    (``hw.profile().analysis.resnet_pretrain_epochs``). VGG-16 is VGG-16-BN when
+    ``sizes.conv_batch_norm`` (plain VGG-16 does not learn from scratch); ResNet-50 has its own
+    BatchNorm layers.
 
     Returns
     -------
@@ -122,7 +126,7 @@ def pretrained_trunk(network: str, sizes: RegressionSizes) -> tuple[BackboneConf
     pretext = PretrainConfig(
         n_images=sizes.pretrain_images,
         n_identities=sizes.pretrain_identities,
-        epochs=sizes.pretrain_epochs,
+        epochs=resnet_epochs if network == "resnet50" and resnet_epochs else sizes.pretrain_epochs,
     )
     result = pretrain_classification(backbone, pretext, image_size=sizes.image_size, progress=False)
     return backbone, result.state_dict
@@ -249,7 +253,7 @@ def deep_regression(config: dict, seed: int) -> study.RunResult:
     problem = load_problem(
         config["problem"], config.get("preprocessing"), sizes=sizes, image_size=reg.image_size
     )
-    trunk, state = pretrained_trunk(config["network"], reg)
+    trunk, state = pretrained_trunk(config["network"], reg, sizes.resnet_pretrain_epochs)
     backbone = dataclasses.replace(trunk, **_variant(config))  # validated against the arch
     train = _train_config(config, sizes, seed)
     model = DeepRegressor(

@@ -41,7 +41,14 @@ class AnalysisSizes:
     curve_epochs : int
         Epochs of the fixed-length trainings of §6.3 (Figs. 6.1, 6.2; the thesis: 50).
     batch_size_vgg, batch_size_resnet : int
-        Mini-batch sizes chosen in §6.3.2: 128 for VGG-16 and 64 for ResNet-50.
+        Mini-batch sizes chosen in §6.3.2: 128 for VGG-16 and 64 for ResNet-50 (``full``). The
+        small profiles have about a tenth of the thesis's images, so their batches are a
+        quarter (32 and 16, the same ratio): with 128 an epoch of 780 images is six steps.
+    resnet_pretrain_epochs : int
+        Epochs of ResNet-50's pretext pretraining (:func:`~.runs.pretrained_trunk`); VGG-16's
+        is the regression core's (``hw.profile().regression.pretrain_epochs``, cached by
+        notebook 01). In ``class`` one epoch: the six of VGG-16 would take about 20 minutes on
+        2 cores (measured: 208 s per epoch of the 8000 pretext images).
     runs : int
         Trainings per configuration (seeds): 5 in §6.9, fewer in the small profiles.
     curve_runs : int
@@ -65,6 +72,7 @@ class AnalysisSizes:
     curve_epochs: int
     batch_size_vgg: int
     batch_size_resnet: int
+    resnet_pretrain_epochs: int
     runs: int
     curve_runs: int
     grid: str
@@ -87,8 +95,9 @@ register_sizes(
             max_epochs=2,
             patience=4,
             curve_epochs=2,
-            batch_size_vgg=128,
-            batch_size_resnet=64,
+            batch_size_vgg=32,
+            batch_size_resnet=16,
+            resnet_pretrain_epochs=2,
             runs=1,
             curve_runs=1,
             grid="analysis-ci",
@@ -107,8 +116,9 @@ register_sizes(
             max_epochs=12,
             patience=4,
             curve_epochs=8,
-            batch_size_vgg=128,
-            batch_size_resnet=64,
+            batch_size_vgg=32,
+            batch_size_resnet=16,
+            resnet_pretrain_epochs=1,
             runs=2,
             curve_runs=1,
             grid="analysis-class",
@@ -129,6 +139,7 @@ register_sizes(
             curve_epochs=50,
             batch_size_vgg=128,
             batch_size_resnet=64,
+            resnet_pretrain_epochs=30,
             runs=5,
             curve_runs=3,
             grid="analysis-full",

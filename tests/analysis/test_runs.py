@@ -23,7 +23,7 @@ def tiny_runs(monkeypatch, tiny_backbone):
     def problem(name, preprocessing=None, **_):
         return load_problem(name, preprocessing, sizes=TINY, image_size=32)
 
-    def trunk(network, sizes):
+    def trunk(network, sizes, resnet_epochs=None):
         cfg = dataclasses.replace(tiny_backbone, arch=network, conv_batch_norm=network == "vgg16")
         return cfg, None
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+import hri_workbench as hw
 from hri_workbench.analysis import tables
 from hri_workbench.analysis.tables import FACTOR_TABLES, compare_factor, layout, select_runs
 
@@ -93,3 +94,10 @@ def test_an_empty_store_gives_empty_tables_in_the_thesiss_layout(hand_made_store
         "MSE valid",
         "MSE test",
     ]
+
+
+def test_the_tables_are_registered_for_study_table(hand_made_store):
+    build = hw.study.registry.load_table("table_6_2")
+    frame = build(_bn_store(hand_made_store))  # the active profile (ci) is the store's
+    assert ("biwi", "BN") in frame.index
+    assert {"table_6_10", "table_6_13", "fig_6_4"} <= set(hw.study.registry.registered_tables())
