@@ -19,12 +19,13 @@ from ..profiles import profile
 from ..reports import mark_not_run, save_table
 from . import tables
 from .preprocessing import LABELS
-from .problems import load_problem
-from .runs import pretrained_trunk
+from .problems import BASELINE_PREPROCESSING, load_problem
+from .runs import BASELINE_VARIANT, pretrained_trunk
 from .thesis import PUBLISHED, THESIS_TABLES
 
 __all__ = [
     "beside_thesis",
+    "coverage",
     "curves",
     "default_store_path",
     "factor_table",
@@ -60,6 +61,33 @@ def run_study(store: study.Store | None = None, grid: str | None = None, *, prog
         prepare(grid_obj, progress=progress)
     summary = study.run(grid_obj, store, progress=progress)
     return store, summary
+
+
+def coverage(grid: study.Grid) -> pd.DataFrame:
+    """What a grid measures: per network and problem, the variants of each factor it runs.
+
+    A configuration counts for the factor in which it differs from Table 6.1's baseline (the
+    baseline itself counts for every factor); §6.3's fixed-length trainings count as
+    ``optimizer`` / ``batch_size`` curves.
+    """
+    rows: dict[tuple, dict[str, set]] = {}
+    for config in grid.configs:
+        key = (config["network"], config["problem"])
+        cell = rows.setdefault(key, {})
+        if config.get("early_stopping") is False:
+            for factor in ("optimizer", "batch_size"):
+                cell.setdefault(f"{factor} (curves)", set()).add(config.get(factor))
+            continue
+        base = {**BASELINE_VARIANT[config["network"]], "mirror": True}
+        base["preprocessing"] = BASELINE_PREPROCESSING[config["problem"]]
+        changed = [k for k, v in base.items() if config.get(k, v) != v]
+        for factor in changed or list(base):
+            cell.setdefault(factor, set()).add(str(config.get(factor, base[factor])))
+    frame = pd.DataFrame(
+        {k: {f: ", ".join(sorted(map(str, v))) for f, v in c.items()} for k, c in rows.items()}
+    ).T
+    frame.index.names = ["network", "problem"]
+    return frame.fillna("")
 
 
 def prepare(grid: study.Grid, *, progress: bool = True) -> None:

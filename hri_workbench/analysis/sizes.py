@@ -50,9 +50,8 @@ class AnalysisSizes:
         notebook 01). In ``class`` one epoch: the six of VGG-16 would take about 20 minutes on
         2 cores (measured: 208 s per epoch of the 8000 pretext images).
     runs : int
-        Trainings per configuration (seeds): 5 in §6.9, fewer in the small profiles.
-    curve_runs : int
-        Trainings per optimizer and batch size for Figs. 6.1–6.2 (§6.3.1: three).
+        Trainings per configuration (seeds) in the profile's grid: 5 in §6.9 (§6.3.1's curves
+        had three; the grid runs them five times too); 1 in the small profiles.
     grid : str
         The study grid of this profile (``hri_workbench/study/grids/<grid>.toml``).
     """
@@ -74,7 +73,6 @@ class AnalysisSizes:
     batch_size_resnet: int
     resnet_pretrain_epochs: int
     runs: int
-    curve_runs: int
     grid: str
 
 
@@ -99,7 +97,6 @@ register_sizes(
             batch_size_resnet=16,
             resnet_pretrain_epochs=2,
             runs=1,
-            curve_runs=1,
             grid="analysis-ci",
         ),
         "class": AnalysisSizes(
@@ -119,8 +116,7 @@ register_sizes(
             batch_size_vgg=32,
             batch_size_resnet=16,
             resnet_pretrain_epochs=1,
-            runs=2,
-            curve_runs=1,
+            runs=1,
             grid="analysis-class",
         ),
         "full": AnalysisSizes(
@@ -141,7 +137,6 @@ register_sizes(
             batch_size_resnet=64,
             resnet_pretrain_epochs=30,
             runs=5,
-            curve_runs=3,
             grid="analysis-full",
         ),
     },

@@ -207,6 +207,42 @@ def _network_variant_claims(m: Mapping[str, pd.DataFrame], problems) -> list[Cla
             best=True,
         ),
     )
+    if "fld" in problems:  # the thesis's FLD exceptions (§6.5.3–6.5.5)
+        t7, t8 = m.get("table_6_7"), m.get("table_6_8")
+        out.append(
+            _extreme(
+                "table_6_5",
+                t5,
+                "resnet50",
+                "fld",
+                "CB3",
+                "Table 6.5, FLD: fine-tuning ResNet-50 from CB3 (its baseline) is best",
+                best=True,
+            )
+        )
+        out.append(
+            _extreme(
+                "table_6_7",
+                t7,
+                "resnet50",
+                "fld",
+                "CB5",
+                "Table 6.7, FLD: regressing ResNet-50 from CB5 beats GAP",
+                best=True,
+            )
+        )
+        for network in ("vgg16", "resnet50"):
+            out.append(
+                _extreme(
+                    "table_6_8",
+                    t8,
+                    network,
+                    "fld",
+                    "gmp",
+                    f"Table 6.8, FLD: GMP is the best pooling for {_NETWORK_NAMES[network]}",
+                    best=True,
+                )
+            )
     return out
 
 
