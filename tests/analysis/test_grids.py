@@ -31,8 +31,9 @@ def test_every_configuration_builds_its_network(name):
         runs._checked(config)
         trunk = BackboneConfig(arch=config["network"], width=0.125, input_size=64)
         dataclasses.replace(trunk, **runs._variant(config)).resolved()  # raises when invalid
-        assert config.get("preprocessing", PREPROCESSING[config["problem"]][0]) in (
-            PREPROCESSING[config["problem"]]
+        assert (
+            config.get("preprocessing", PREPROCESSING[config["problem"]][0])
+            in (PREPROCESSING[config["problem"]])
         )
 
 
