@@ -14,6 +14,9 @@
 ``hri-workbench check-notebooks [PATH ...]``
     Fail (status 1), naming them, when notebooks hold stored outputs (default: every notebook
     under ``notebooks/``); ``make lint`` and the pre-commit hook run it.
+``hri-workbench exercises solutions OUT_DIR``
+    Write the exercise notebooks of ``notebooks/exercises/`` to ``OUT_DIR`` with the reference
+    solutions filled in (:func:`hri_workbench.exercises.notebooks.write_solutions`), for teachers.
 ``hri-workbench study run GRID | status GRID | table NAME``
     The study engine (:mod:`hri_workbench.study.cli`): run a grid of (configuration, seed) runs
     into a SQLite store, locally or on a Dask cluster, resumable; its status; its tables.
@@ -28,6 +31,7 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
+from .exercises.notebooks import write_solutions
 from .notebooks import (
     NotebookError,
     execute,
@@ -120,6 +124,34 @@ def _check_notebooks(args: argparse.Namespace) -> int:
     return 1 if dirty else 0
 
 
+def _exercise_solutions(args: argparse.Namespace) -> int:
+    try:
+        written = write_solutions(args.out_dir, root=args.exercises_dir)
+    except (FileNotFoundError, ValueError, OSError) as exc:
+        print(f"hri-workbench exercises solutions: {exc}", file=sys.stderr)
+        return 2
+    for path in written:
+        print(path)
+    print(f"{len(written)} exercise notebook(s) with the reference solutions in {args.out_dir}")
+    return 0
+
+
+def _add_exercises_parser(sub) -> None:
+    exercises = sub.add_parser("exercises", help="the classroom exercises (for teachers)")
+    actions = exercises.add_subparsers(dest="action", required=True)
+    solutions = actions.add_parser(
+        "solutions", help="write the exercise notebooks with the reference solutions filled in"
+    )
+    solutions.add_argument("out_dir", type=Path, metavar="OUT_DIR", help="where to write them")
+    solutions.add_argument(
+        "--exercises-dir",
+        type=Path,
+        default=None,
+        help="where the exercise notebooks are (default: notebooks/exercises/)",
+    )
+    solutions.set_defaults(func=_exercise_solutions)
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="hri-workbench", description=__doc__.split("\n\n")[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -165,6 +197,7 @@ def _parser() -> argparse.ArgumentParser:
     check.add_argument("paths", nargs="*", type=Path, help="notebooks (default: notebooks/)")
     check.set_defaults(func=_check_notebooks)
 
+    _add_exercises_parser(sub)
     add_study_parser(sub)
     return parser
 

@@ -20,7 +20,7 @@ from scipy.special import logsumexp
 
 from ..regression.gllim import GLLiM, em
 from .checking import Case, Mistake, run_check
-from .solutions import _log_gaussian
+from .solutions import log_gaussian
 
 __all__ = ["check_gllim_e_step", "check_gllim_forward", "check_gllim_predict", "toy_gllim"]
 
@@ -163,8 +163,8 @@ def _e_step_unnormalised(X, Y, weights, means, covariances, A, b, sigma):
         [
             weights[k]
             * np.exp(
-                _log_gaussian(Y, means[k], covariances[k])
-                + _log_gaussian(X - Y @ A[k].T, b[k], np.diag(sigma[k]))
+                log_gaussian(Y, means[k], covariances[k])
+                + log_gaussian(X - Y @ A[k].T, b[k], np.diag(sigma[k]))
             )
             for k in range(len(weights))
         ],
@@ -175,7 +175,7 @@ def _e_step_unnormalised(X, Y, weights, means, covariances, A, b, sigma):
 def _e_step_no_prior(X, Y, weights, means, covariances, A, b, sigma):
     lj = np.stack(
         [
-            np.log(weights[k]) + _log_gaussian(X - Y @ A[k].T, b[k], np.diag(sigma[k]))
+            np.log(weights[k]) + log_gaussian(X - Y @ A[k].T, b[k], np.diag(sigma[k]))
             for k in range(len(weights))
         ],
         axis=1,

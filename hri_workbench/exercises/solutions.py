@@ -6,7 +6,8 @@ equal to the package's own implementation on the checks' hidden cases, and
 ``hri-workbench exercises solutions OUT_DIR`` copies their source into the exercise notebooks
 (:mod:`.notebooks`), so the solutions handed to teachers never drift from the checks.
 
-A function's name is the name of the stub in the notebook; a solution uses only ``np``, ``math``
+A function's name is the name of the stub in the notebook (``log_gaussian`` is no exercise: notebook
+04 hands it to the students); a solution uses only ``np``, ``math``
 and ``NormalDist``, which each exercise notebook imports in its first cell.
 """
 
@@ -28,6 +29,7 @@ __all__ = [
     "gum_e_step",
     "gum_gamma",
     "holm",
+    "log_gaussian",
     "median_ci",
     "per_class_accuracy",
     "significance_marks",
@@ -117,7 +119,7 @@ def gllim_forward(A, b, sigma, c, Gamma):
     return c_star, Gamma_star, A_star, b_star, Sigma_star
 
 
-def _log_gaussian(x, mean, cov):
+def log_gaussian(x, mean, cov):
     """Log-densities log N(x_n; mean, cov) of the rows of x (N, d)."""
     diff = x - mean
     _, logdet = np.linalg.slogdet(cov)
@@ -136,8 +138,8 @@ def gllim_e_step(X, Y, weights, means, covariances, A, b, sigma):
     for k in range(K):
         log_joint[:, k] = (
             math.log(weights[k])
-            + _log_gaussian(Y, means[k], covariances[k])
-            + _log_gaussian(X - Y @ A[k].T, b[k], np.diag(sigma[k]))
+            + log_gaussian(Y, means[k], covariances[k])
+            + log_gaussian(X - Y @ A[k].T, b[k], np.diag(sigma[k]))
         )
     log_joint -= log_joint.max(axis=1, keepdims=True)
     post = np.exp(log_joint)
@@ -148,7 +150,7 @@ def gllim_predict(X, pi, c_star, Gamma_star, A_star, b_star):
     """Eq. 4.4: ŷ = Σ_k ν*_k(x) (A*_k x + b*_k), ν*_k ∝ π_k N(x; c*_k, Γ*_k) (eq. 4.3)."""
     K = len(pi)
     log_gate = np.stack(
-        [math.log(pi[k]) + _log_gaussian(X, c_star[k], Gamma_star[k]) for k in range(K)], axis=1
+        [math.log(pi[k]) + log_gaussian(X, c_star[k], Gamma_star[k]) for k in range(K)], axis=1
     )
     log_gate -= log_gate.max(axis=1, keepdims=True)
     gate = np.exp(log_gate)
