@@ -47,6 +47,7 @@ __all__ = [
 PASSED, FAILED, NOT_ANSWERED = "passed", "failed", "not answered"
 
 _RESULTS: dict[str, str] = {}
+_RAISED = object()  # stands for the answer of a function that raised
 
 
 @dataclass(frozen=True)
@@ -107,27 +108,37 @@ def _as_float_array(value: Any) -> np.ndarray | None:
     return arr
 
 
-def _compare_array(got: Any, expected: np.ndarray, rtol: float, atol: float) -> str | None:
-    arr = _as_float_array(got)
-    if arr is None or (arr.dtype == object):
+def _form_problem(got: Any, arr: np.ndarray | None, expected: np.ndarray) -> str | None:
+    """What is wrong with the answer's type or shape, or None."""
+    if got is None:
+        return "came back as None: does the function end with a `return`?"
+    if arr is None or arr.dtype == object:
         return f"came back as {type(got).__name__}, which is not an array of numbers"
     if arr.shape != expected.shape:
         what = "a number" if arr.ndim == 0 else f"an array of shape {arr.shape}"
         wanted = "a number" if expected.ndim == 0 else f"an array of shape {expected.shape}"
         return f"the answer is {what}; expected {wanted}"
+    return None
+
+
+def _compare_array(got: Any, expected: np.ndarray, rtol: float, atol: float) -> str | None:
+    arr = _as_float_array(got) if got is not None else None
+    problem = _form_problem(got, arr, expected)
+    if problem is not None:
+        return problem
     missing = np.isnan(arr) & ~np.isnan(expected)
     if missing.any():
         return f"the answer holds NaN at {_first_index(missing)}, where a number was expected"
     close = np.isclose(arr, expected, rtol=rtol, atol=atol, equal_nan=True)
-    if not close.all():
-        where = _first_index(~close)
-        if expected.ndim == 0:
-            return "the value is not the expected one"
-        return (
-            f"{int((~close).sum())} of {close.size} entries differ, first at {where}: "
-            f"expected {expected[where]:.6g}, got {arr[where]:.6g}"
-        )
-    return None
+    if close.all():
+        return None
+    if expected.ndim == 0:
+        return "the value is not the expected one"
+    where = _first_index(~close)
+    return (
+        f"{int((~close).sum())} of {close.size} entries differ, first at {where}: "
+        f"expected {expected[where]:.6g}, got {arr[where]:.6g}"
+    )
 
 
 def _first_index(mask: np.ndarray) -> tuple[int, ...] | str:
@@ -197,7 +208,7 @@ def _inputs(case: Case, arg_names: Sequence[str]) -> str:
 def _report_failure(title, case, got, problem, hint, n_failed, n_cases, arg_names) -> None:
     print(f"✗ {title}: case {case.name!r} fails ({n_failed} of {n_cases} cases fail)")
     print(f"  input:    {_inputs(case, arg_names)}")
-    if got is not None:
+    if got is not _RAISED:
         print(f"  expected: {_short(case.expected)}")
         print(f"  got:      {_short(got)}")
     print(f"  problem:  {problem}")
@@ -258,7 +269,7 @@ def run_check(
             _RESULTS[title] = NOT_ANSWERED
             return False
         if status == "raised":
-            failures.append((case, None, f"your function raised {got}"))
+            failures.append((case, _RAISED, f"your function raised {got}"))
             continue
         problem = compare_values(got, case.expected, rtol, atol)
         if problem is not None:
@@ -268,7 +279,7 @@ def run_check(
         _RESULTS[title] = PASSED
         return True
     case, got, problem = failures[0]
-    matched = _matching_mistake(case, got, mistakes, rtol, atol) if got is not None else ""
+    matched = _matching_mistake(case, got, mistakes, rtol, atol) if got is not _RAISED else ""
     text = matched or case.hint or hint
     _report_failure(title, case, got, problem, text, len(failures), len(cases), arg_names)
     _RESULTS[title] = FAILED

@@ -34,11 +34,18 @@ def _ci_cases() -> list[Case]:
         ("100 exponential errors, unsorted", rng.exponential(size=100), {}),
         ("ties: 31 values, most of them equal", np.r_[np.repeat([1.0, 2.0, 3.0], [5, 20, 6])], {}),
         ("zeros: 20 errors, 12 of them 0", np.r_[np.zeros(12), rng.uniform(1, 2, 8)], {}),
-        ("small sample, n = 5 (ranks clipped to [1, n])", rng.normal(size=5), {}),
+        ("small sample, n = 3 (ranks clipped to [1, n])", rng.normal(size=3), {}),
         ("n = 57, level = 0.9", rng.normal(size=57), {"level": 0.9}),
         ("n = 1000, level = 0.99", rng.standard_t(3, size=1000), {"level": 0.99}),
     ]
-    return [Case(name, (x,), tuple(stats.median_ci(x, **kw)), kwargs=kw) for name, x, kw in samples]
+    clip = (
+        "for n = 3 the lower rank ⌈1.5 − 1.96 √0.75⌉ = 0 is below 1: clip both ranks to "
+        "[1, n] (the interval is then the whole sample)"
+    )
+    return [
+        Case(name, (x,), tuple(stats.median_ci(x, **kw)), kwargs=kw, hint=clip * ("n = 3" in name))
+        for name, x, kw in samples
+    ]
 
 
 def _ranks(n: int, level: float) -> tuple[float, float]:
