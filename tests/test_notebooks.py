@@ -23,6 +23,8 @@ from hri_workbench.paths import notebooks_root
 
 NOTEBOOKS = find_notebooks()
 IDS = [str(p.relative_to(notebooks_root())) for p in NOTEBOOKS]
+# the exercise notebooks run in both of their modes in tests/exercises/test_notebooks.py
+CHAPTERS = [p for p in NOTEBOOKS if p.parent == notebooks_root()]
 
 
 def _write(path, *sources):
@@ -49,7 +51,7 @@ def test_committed_without_outputs(path):
 
 
 @pytest.mark.notebook
-@pytest.mark.parametrize("path", NOTEBOOKS, ids=IDS)
+@pytest.mark.parametrize("path", CHAPTERS, ids=[p.stem for p in CHAPTERS])
 def test_notebook_runs_in_the_ci_profile(path, tmp_path):
     result = execute(
         path, profile="ci", out_dir=tmp_path

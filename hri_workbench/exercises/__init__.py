@@ -11,6 +11,8 @@ bool and never raises on a wrong answer).
 - ``solutions`` — the reference solutions, one function per exercise;
 - ``activity`` (chapter 2), ``gaze`` (3), ``inverse`` (4), ``robust`` (5), ``stats`` (6) — the
   checks of each notebook;
+- ``experiments`` — the experiment that closes each notebook, run with the student's answers
+  (sizes: ``sizes``, ``hw.profile().exercises``);
 - ``notebooks`` — the exercise notebooks with the reference solutions filled in
   (``hri-workbench exercises solutions OUT_DIR``).
 
@@ -20,6 +22,7 @@ Submodules load on first use, so ``import hri_workbench`` stays cheap.
 from __future__ import annotations
 
 from .._lazy import lazy_getattr
+from . import sizes as sizes  # registers hw.profile().exercises
 
 # check name → the module of its chapter
 _EXPORTS = {
@@ -48,4 +51,4 @@ __getattr__ = lazy_getattr(__name__, _EXPORTS)
 
 
 def __dir__() -> list[str]:
-    return sorted([*__all__, "checking", "solutions", "notebooks"])
+    return sorted([*__all__, "checking", "experiments", "notebooks", "sizes", "solutions"])
