@@ -139,7 +139,25 @@ def _f_no_swap(p, q, lambda1=0.33, lambda2=0.25):
     return same + lambda2 * abs(d1 - d2)
 
 
+def _f_boolean_sum(p, q, lambda1=0.33, lambda2=0.25):
+    d1, ti, tj, ai, aj = (np.float64(v) for v in p)
+    d2, tk, tl, ak, al = (np.float64(v) for v in q)
+
+    def mu(a, b):
+        return min(abs(a - (b + 2 * k * _PI)) for k in (1, 0, -1))
+
+    # numpy booleans: True + True is True (a logical or), so "both match" counts once
+    same = 2 - ((ai == ak) + (aj == al)) + lambda1 * (mu(ti, tk) + mu(tj, tl))
+    swap = 2 - ((ai == al) + (aj == ak)) + lambda1 * (mu(ti, tl) + mu(tj, tk))
+    return min(same, swap) + lambda2 * abs(d1 - d2)
+
+
 _F_MISTAKES = (
+    Mistake(
+        "f of a descriptor and itself must be 0: numpy adds two booleans as a logical *or* "
+        "(np.True_ + np.True_ is True, i.e. 1), so write int(a_i == a_k) + int(a_j == a_l)",
+        _f_boolean_sum,
+    ),
     Mistake(
         "μ of eq. 2.6 is invariant to 2π shifts: μ(θ, θ′) = min over k ∈ {1, 0, −1} of "
         "|θ − (θ′ + 2kπ)|, so 3.0 and −3.1 are 0.18 apart, not 6.1",

@@ -87,3 +87,20 @@ def test_overall_accuracy_and_fractions_are_named(shown):
         hw.exercises.check_per_class_accuracy, lambda t, p: solutions.per_class_accuracy(t, p) / 100
     )
     assert not ok and "multiply by 100" in out
+
+
+def test_numpy_booleans_added_as_a_logical_or_are_named(shown):
+    def f_distance(p, q, lambda1=0.33, lambda2=0.25):
+        same = 2 - ((p[3] == q[3]) + (p[4] == q[4]))  # np.True_ + np.True_ is True
+        swap = 2 - ((p[3] == q[4]) + (p[4] == q[3]))
+
+        def mu(a, b):
+            return abs(math.remainder(a - b, 2 * math.pi))
+
+        same += lambda1 * (mu(p[1], q[1]) + mu(p[2], q[2]))
+        swap += lambda1 * (mu(p[1], q[2]) + mu(p[2], q[1]))
+        return min(same, swap) + lambda2 * abs(p[0] - q[0])
+
+    ok, out = shown(hw.exercises.check_f_distance, f_distance)
+    assert not ok and "case 'a descriptor and itself: f = 0' fails" in out
+    assert "numpy adds two booleans as a logical *or*" in out

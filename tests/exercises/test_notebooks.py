@@ -36,13 +36,13 @@ def test_each_exercise_is_a_task_a_stub_and_a_check(path):
     for i, name in stubs.items():
         task = nb.cells[i - 1] if nb.cells[i - 1].cell_type == "markdown" else nb.cells[i - 2]
         assert task.cell_type == "markdown" and "§" in task.source, (path.name, name)
-        assert nb.cells[i + 1].source == f"hw.exercises.check_{name}({name})"
+        assert nb.cells[i + 1].source == f"hw.exercises.check_{name}({name});"
         assert name in solutions.__all__ and callable(getattr(hw.exercises, f"check_{name}"))
         namespace = {}
         exec(nb.cells[i].source, namespace)  # the stub as handed out
         with pytest.raises(NotImplementedError):
             namespace[name](*[None] * namespace[name].__code__.co_argcount)
-    assert nb.cells[-1].source == "hw.exercises.save_results()"
+    assert nb.cells[-1].source == "hw.exercises.save_results();"
 
 
 def test_with_solutions_fills_every_stub_with_the_reference_source():
