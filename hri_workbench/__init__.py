@@ -22,7 +22,7 @@ __all__ = ["Profile", "__version__", "profile", "seed_everything"]
 _SUBMODULES = {
     *("cli", "notebooks", "paths", "profiles", "reports", "stats", "study", "validation"),
     "widgets",
-    *("data", "regression", "activity", "gaze", "inverse", "robust"),
+    *("data", "regression", "activity", "gaze", "inverse", "robust", "exercises"),
 }
 
 if TYPE_CHECKING:  # pragma: no cover

@@ -51,7 +51,9 @@ def test_committed_without_outputs(path):
 
 
 @pytest.mark.notebook
-@pytest.mark.parametrize("path", CHAPTERS, ids=[p.stem for p in CHAPTERS])
+@pytest.mark.parametrize(
+    "path", CHAPTERS, ids=[str(p.relative_to(notebooks_root())) for p in CHAPTERS]
+)
 def test_notebook_runs_in_the_ci_profile(path, tmp_path):
     result = execute(
         path, profile="ci", out_dir=tmp_path
