@@ -87,6 +87,15 @@ class Mistake:
 
 def _short(value: Any, limit: int = 160) -> str:
     """A one-line repr of an input or an answer, cut at ``limit`` characters."""
+    try:
+        text = _repr(value, limit)
+    except Exception:  # a student's object whose repr raises
+        text = f"<{type(value).__name__}>"
+    text = " ".join(text.split())
+    return text if len(text) <= limit else text[: limit - 1] + "…"
+
+
+def _repr(value: Any, limit: int) -> str:
     if isinstance(value, np.ndarray):
         with np.printoptions(precision=4, suppress=True, threshold=12, edgeitems=3):
             text = f"array(shape={value.shape}, {np.array2string(value, separator=', ')})"
@@ -96,14 +105,13 @@ def _short(value: Any, limit: int = 160) -> str:
         text = f"{float(value):.6g}"
     else:
         text = repr(value)
-    text = " ".join(text.split())
-    return text if len(text) <= limit else text[: limit - 1] + "…"
+    return text
 
 
 def _as_float_array(value: Any) -> np.ndarray | None:
     try:
         arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
+    except Exception:  # a ragged list, a dict, a torch tensor that requires grad, ...
         return None
     return arr
 
@@ -147,6 +155,13 @@ def _first_index(mask: np.ndarray) -> tuple[int, ...] | str:
     return tuple(int(i) for i in np.argwhere(mask)[0])
 
 
+def _length(got: Any) -> int | None:
+    """How many values a sequence answer holds; None for a number or another object."""
+    if isinstance(got, tuple | list) or (isinstance(got, np.ndarray) and got.ndim >= 1):
+        return len(got)
+    return None
+
+
 def compare_values(got: Any, expected: Any, rtol: float = 1e-6, atol: float = 1e-9) -> str | None:
     """What is wrong with ``got`` against ``expected``, or None when they agree.
 
@@ -154,11 +169,11 @@ def compare_values(got: Any, expected: Any, rtol: float = 1e-6, atol: float = 1e
     an answer ``(low, high)`` must be a pair). Never raises: a wrong type or shape is described.
     """
     if isinstance(expected, tuple):
-        if not isinstance(got, tuple | list | np.ndarray) or len(got) != len(expected):
-            size = len(got) if hasattr(got, "__len__") else "no"
+        size = _length(got)
+        if size != len(expected):
             return (
                 f"expected {len(expected)} values (a tuple), got {type(got).__name__} with "
-                f"{size} values"
+                f"{'no' if size is None else size} values"
             )
         for i, (g, e) in enumerate(zip(got, expected, strict=True)):
             problem = compare_values(g, e, rtol, atol)
@@ -166,13 +181,9 @@ def compare_values(got: Any, expected: Any, rtol: float = 1e-6, atol: float = 1e
                 return f"value {i} of the answer: {problem}"
         return None
     if isinstance(expected, str):
-        if got != expected:
-            return (
-                "the answer is not the expected one"
-                if isinstance(got, str)
-                else (f"came back as {type(got).__name__}; expected a string")
-            )
-        return None
+        if not isinstance(got, str):
+            return f"came back as {type(got).__name__}; expected a string"
+        return None if got == expected else "the answer is not the expected one"
     return _compare_array(got, np.asarray(expected, dtype=float), rtol, atol)
 
 
@@ -271,7 +282,10 @@ def run_check(
         if status == "raised":
             failures.append((case, _RAISED, f"your function raised {got}"))
             continue
-        problem = compare_values(got, case.expected, rtol, atol)
+        try:
+            problem = compare_values(got, case.expected, rtol, atol)
+        except Exception as exc:  # an answer of a type nobody foresaw: say so, never raise
+            problem = f"the answer ({type(got).__name__}) cannot be compared: {exc}"
         if problem is not None:
             failures.append((case, got, problem))
     if not failures:

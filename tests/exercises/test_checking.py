@@ -116,3 +116,60 @@ def test_save_results_writes_each_checks_outcome(tmp_path, monkeypatch, capsys):
     assert saved["checks"] == {"check_a": "passed", "check_b": "not answered"}
     assert (saved["passed"], saved["failed"], saved["not answered"]) == (1, 0, 1)
     assert "1 passed, 0 failed, 1 not answered (of 2 checks)" in capsys.readouterr().out
+
+
+class _Awkward:
+    def __repr__(self):
+        raise RuntimeError("no repr")
+
+    def __array__(self, dtype=None, copy=None):
+        raise RuntimeError("no array")
+
+
+@pytest.mark.parametrize(
+    ("answer", "says"),
+    [
+        (_Awkward(), "came back as _Awkward, which is not an array of numbers"),
+        ({"a": 1}, "came back as dict, which is not an array of numbers"),
+        ([[1.0], [2.0, 3.0]], "came back as list, which is not an array of numbers"),
+    ],
+)
+def test_answers_of_unforeseen_types_are_explained(shown, answer, says):
+    ok, out = shown(check, lambda x: answer)
+    assert ok is False and says in out
+
+
+def test_a_torch_tensor_is_an_array_of_numbers(shown):
+    torch = pytest.importorskip("torch")
+    assert shown(check, lambda x: 2 * torch.as_tensor(x))[0] is True
+
+
+def pair_check(fn):
+    return run_check("check_pair", fn, [Case("a pair", (1.0,), (1.0, 2.0))], hint="h")
+
+
+@pytest.mark.parametrize(
+    ("answer", "says"),
+    [
+        (np.float64(1.0), "expected 2 values (a tuple), got float64 with no values"),
+        (np.array(1.0), "expected 2 values (a tuple), got ndarray with no values"),
+        ([1.0, 2.0, 3.0], "expected 2 values (a tuple), got list with 3 values"),
+        (np.array([1.0, 2.0]), None),
+    ],
+)
+def test_pairs_of_every_kind_are_compared_or_explained(shown, answer, says):
+    ok, out = shown(pair_check, lambda x: answer)
+    assert ok is (says is None) and (says is None or says in out)
+
+
+def test_a_string_answer_against_an_array_is_explained(shown):
+    marks = [Case("p = 0.2", (0.2,), "")]
+    ok, out = shown(
+        lambda fn: run_check("check_marks", fn, marks, hint="h"), lambda p: np.array(["*"])
+    )
+    assert ok is False and "came back as ndarray; expected a string" in out
+
+
+def test_a_wrong_signature_is_explained(shown):
+    ok, out = shown(check, lambda: 1)
+    assert ok is False and "your function raised TypeError" in out and "positional argument" in out
