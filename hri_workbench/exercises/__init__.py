@@ -31,6 +31,7 @@ _EXPORTS = {
     "check_per_class_accuracy": "activity",
     "check_gaze_reward": "gaze",
     "check_epsilon": "gaze",
+    "check_equal_speed_action": "gaze",
     "check_dqn_targets": "gaze",
     "check_gllim_forward": "inverse",
     "check_gllim_e_step": "inverse",

@@ -2,9 +2,12 @@
 
 - :func:`check_gaze_reward` — the reward R_t = F_{t+1} + α Σ_{t+1} of eq. 3.1;
 - :func:`check_epsilon` — the ε-greedy schedule of §3.6.3;
+- :func:`check_equal_speed_action` — the unit action towards a target, the *equal speed* of the
+  handcrafted policies of Table 3.5 (§3.6.5);
 - :func:`check_dqn_targets` — the targets Y of the DQN loss, eq. 3.5.
 
-The expected rewards are those of :class:`hri_workbench.gaze.SimulatedGazeEnv` on a few random
+The expected actions are :func:`hri_workbench.gaze.geometry.action_towards`'s; the expected
+rewards are those of :class:`hri_workbench.gaze.SimulatedGazeEnv` on a few random
 steps, the schedule is :meth:`hri_workbench.gaze.dqn.DQNConfig.epsilon`, and the targets are
 computed as :func:`hri_workbench.gaze.dqn._gradient_step` computes them (in torch).
 """
@@ -16,9 +19,17 @@ import torch
 
 from ..gaze.dqn import DQNConfig
 from ..gaze.env import SimulatedGazeEnv
+from ..gaze.geometry import STEP, action_towards
+from . import solutions
 from .checking import Case, Mistake, run_check
 
-__all__ = ["check_dqn_targets", "check_epsilon", "check_gaze_reward", "env_rewards"]
+__all__ = [
+    "check_dqn_targets",
+    "check_epsilon",
+    "check_equal_speed_action",
+    "check_gaze_reward",
+    "env_rewards",
+]
 
 
 def env_rewards(reward: str, n_envs: int = 8, steps: int = 6, seed: int = 3):
@@ -149,6 +160,74 @@ def check_epsilon(fn) -> bool:
         hint=_EPSILON_HINT,
         arg_names=("step", "total_steps"),
         mistakes=_EPSILON_MISTAKES,
+    )
+
+
+# --------------------------------------------------------------------------------------------
+
+
+def _action_cases() -> list[Case]:
+    step = np.asarray(STEP, dtype=float)
+    setups = [
+        ("the target is to the right", (0.0, 0.0), (0.5, 0.0)),
+        ("the target is below", (0.2, 0.3), (0.2, -0.4)),
+        ("up and a little left: the larger offset *in steps* wins", (0.0, 0.0), (-0.12, 0.1)),
+        ("a tie in steps goes horizontal", (0.0, 0.0), tuple(-2 * step)),
+        ("within half a step on both axes: stay", (0.1, 0.1), tuple(0.1 + 0.4 * step)),
+        ("exactly half a step away: stay", (0.0, 0.0), (0.5 * step[0], 0.0)),
+        ("the head at the field's edge, the target beyond it", (1.0, -1.0), (1.3, -1.0)),
+    ]
+    return [
+        Case(
+            name,
+            (np.array(theta), np.array(target), step),
+            int(action_towards(np.array(theta), np.array(target), step)),
+        )
+        for name, theta, target in setups
+    ]
+
+
+def _action_unscaled(theta, target, step):
+    return solutions.equal_speed_action(theta, target, np.ones(2))
+
+
+def _action_swapped(theta, target, step):
+    return {1: 3, 3: 1, 2: 4, 4: 2, 0: 0}[solutions.equal_speed_action(theta, target, step)]
+
+
+_ACTION_MISTAKES = (
+    Mistake(
+        "compare the offsets in steps: divide each by its axis's step (the vertical step is "
+        "smaller), then move along the larger one",
+        _action_unscaled,
+    ),
+    Mistake(
+        "the actions are 0 stay, 1 left, 2 up, 3 right, 4 down (𝒜 = {∅, ←, ↑, →, ↓}): a target "
+        "to the right (larger x) needs action 3",
+        _action_swapped,
+    ),
+)
+
+_ACTION_HINT = (
+    "offsets in steps d = (target − theta) / step; stay (0) when both |d| ≤ ½; otherwise along "
+    "the axis of the larger |d| (horizontal on a tie): right 3 / left 1, up 2 / down 4"
+)
+
+
+def check_equal_speed_action(fn) -> bool:
+    """Check ``fn(theta, target, step) -> action`` (0 … 4), the equal speed of Table 3.5.
+
+    Compared with :func:`hri_workbench.gaze.geometry.action_towards`, which the handcrafted
+    policies use at equal speed (§3.6.5). Hidden cases: each direction, offsets compared in
+    steps, a tie, half a step, the field's edge.
+    """
+    return run_check(
+        "check_equal_speed_action",
+        fn,
+        _action_cases(),
+        hint=_ACTION_HINT,
+        arg_names=("theta", "target", "step"),
+        mistakes=_ACTION_MISTAKES,
     )
 
 

@@ -21,6 +21,7 @@ import numpy as np
 __all__ = [
     "dqn_targets",
     "epsilon",
+    "equal_speed_action",
     "f_distance",
     "gaze_reward",
     "gllim_e_step",
@@ -90,6 +91,21 @@ def epsilon(step, total_steps, eps_start=0.9, eps_end=0.1, fraction=0.8):
     """§3.6.3: ε linear from 0.9 to 0.1 over the first 80 % of the steps, then constant."""
     progress = min(step / (fraction * total_steps), 1.0)
     return eps_start + progress * (eps_end - eps_start)
+
+
+def equal_speed_action(theta, target, step):
+    """Table 3.5's *equal speed*: the one unit action of 𝒜 = {∅, ←, ↑, →, ↓} towards ``target``.
+
+    Actions 0 … 4 are stay, left, up, right, down; ``step`` (2,) is one action's displacement.
+    Move along the axis with the larger offset in steps (horizontally on a tie); stay when the
+    target is within half a step on both axes.
+    """
+    dx, dy = (np.asarray(target, dtype=float) - np.asarray(theta, dtype=float)) / step
+    if max(abs(dx), abs(dy)) <= 0.5:
+        return 0
+    if abs(dx) >= abs(dy):
+        return 3 if dx > 0 else 1
+    return 2 if dy > 0 else 4
 
 
 def dqn_targets(rewards, next_q, gamma, terminated):

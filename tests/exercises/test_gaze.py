@@ -12,6 +12,7 @@ from hri_workbench.exercises import gaze, solutions
 def test_the_reference_solutions_pass(shown):
     assert shown(hw.exercises.check_gaze_reward, solutions.gaze_reward)[0]
     assert shown(hw.exercises.check_epsilon, solutions.epsilon)[0]
+    assert shown(hw.exercises.check_equal_speed_action, solutions.equal_speed_action)[0]
     assert shown(hw.exercises.check_dqn_targets, solutions.dqn_targets)[0]
 
 
@@ -81,3 +82,40 @@ def test_targets_of_shape_batch_by_actions_are_explained(shown):
     assert (
         not ok and "the answer is an array of shape (6, 5); expected an array of shape (6,)" in out
     )
+
+
+def test_the_reference_action_is_the_packages_on_random_offsets():
+    rng = np.random.default_rng(3)
+    step = np.asarray(hw.gaze.geometry.STEP)
+    for _ in range(200):
+        theta, target = rng.uniform(-1, 1, size=(2, 2))
+        target = theta + (target - theta) * rng.choice([0.05, 0.3, 1.0])
+        assert solutions.equal_speed_action(theta, target, step) == int(
+            hw.gaze.geometry.action_towards(theta, target, step)
+        )
+
+
+def test_offsets_not_measured_in_steps_are_named(shown):
+    def equal_speed_action(theta, target, step):
+        dx, dy = np.asarray(target) - np.asarray(theta)
+        if max(abs(dx) / step[0], abs(dy) / step[1]) <= 0.5:
+            return 0
+        if abs(dx) >= abs(dy):  # metres, not steps
+            return 3 if dx > 0 else 1
+        return 2 if dy > 0 else 4
+
+    ok, out = shown(hw.exercises.check_equal_speed_action, equal_speed_action)
+    assert not ok and "up and a little left: the larger offset *in steps* wins" in out
+
+
+def test_left_and_right_swapped_are_named(shown):
+    def equal_speed_action(theta, target, step):
+        return {3: 1, 1: 3}.get(solutions.equal_speed_action(theta, target, step), 0)
+
+    ok, out = shown(hw.exercises.check_equal_speed_action, equal_speed_action)
+    assert not ok and "a target to the right (larger x) needs action 3" in out
+
+
+def test_an_action_returned_as_a_name_is_explained(shown):
+    ok, out = shown(hw.exercises.check_equal_speed_action, lambda theta, target, step: "right")
+    assert not ok and "came back as str, which is not an array of numbers" in out
