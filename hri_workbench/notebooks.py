@@ -128,12 +128,27 @@ def find_notebooks(root: str | os.PathLike | None = None) -> list[Path]:
     )
 
 
+def _matching(available: list[Path], base: Path, name: str) -> list[Path]:
+    """The notebooks a name means: its exact stem, else a unique prefix, top-level ones first."""
+    if "/" in name:  # a prefix of the path under the root, e.g. exercises/02
+        return [p for p in available if p.relative_to(base).as_posix().startswith(name)]
+    exact = [p for p in available if p.stem == name]
+    if exact:
+        return exact
+    prefixed = [p for p in available if p.stem.startswith(name)]
+    top = [p for p in prefixed if p.parent == base]
+    return top if len(top) == 1 else prefixed
+
+
 def resolve_notebooks(names: list[str], root: str | os.PathLike | None = None) -> list[Path]:
     """Turn command-line names into notebook paths.
 
     A name is ``all``, a path to a ``.ipynb`` file, a file stem (``01_introduction``), or a
-    unique prefix of one (``01``).
+    unique prefix of one (``01``). A prefix shared by a chapter notebook and its exercises
+    (``02``) means the chapter's; ``exercises/02`` (a prefix of the path under the root) means
+    the exercises.
     """
+    base = Path(root) if root else notebooks_root()
     available = find_notebooks(root)
     if not names or names == ["all"]:
         if not available:
@@ -151,9 +166,7 @@ def resolve_notebooks(names: list[str], root: str | os.PathLike | None = None) -
                 raise FileNotFoundError(f"notebook {name!r} does not exist")
             chosen.append(as_path)
             continue
-        matches = [p for p in available if p.stem == name] or [
-            p for p in available if p.stem.startswith(name)
-        ]
+        matches = _matching(available, base, name)
         if len(matches) != 1:
             known = ", ".join(p.stem for p in available) or "none"
             what = "matches no notebook" if not matches else "is ambiguous"

@@ -212,8 +212,12 @@ def test_names_resolve_by_stem_prefix_and_path(tmp_path):
     assert resolve_notebooks(["all"], tmp_path) == [a, b]
     assert resolve_notebooks(["01_alpha"], tmp_path) == [a]  # an exact stem wins over prefixes
     assert resolve_notebooks([str(b)], tmp_path) == [b]
+    assert resolve_notebooks(["01"], tmp_path) == [a]  # the chapter's, not its exercises'
+    assert resolve_notebooks(["exercises/01"], tmp_path) == [b]
+    c = _write(tmp_path / "01_beta.ipynb", "1")
     with pytest.raises(ValueError, match="ambiguous"):
         resolve_notebooks(["01"], tmp_path)
+    assert resolve_notebooks(["01_b"], tmp_path) == [c]
     with pytest.raises(ValueError, match="cannot be combined"):
         resolve_notebooks(["all", "01_alpha"], tmp_path)
 
