@@ -23,6 +23,8 @@ from hri_workbench.paths import notebooks_root
 
 NOTEBOOKS = find_notebooks()
 IDS = [str(p.relative_to(notebooks_root())) for p in NOTEBOOKS]
+# the exercise notebooks run in both of their modes in tests/exercises/test_notebooks.py
+CHAPTERS = [p for p in NOTEBOOKS if p.parent == notebooks_root()]
 
 
 def _write(path, *sources):
@@ -49,7 +51,9 @@ def test_committed_without_outputs(path):
 
 
 @pytest.mark.notebook
-@pytest.mark.parametrize("path", NOTEBOOKS, ids=IDS)
+@pytest.mark.parametrize(
+    "path", CHAPTERS, ids=[str(p.relative_to(notebooks_root())) for p in CHAPTERS]
+)
 def test_notebook_runs_in_the_ci_profile(path, tmp_path):
     result = execute(
         path, profile="ci", out_dir=tmp_path
@@ -208,8 +212,12 @@ def test_names_resolve_by_stem_prefix_and_path(tmp_path):
     assert resolve_notebooks(["all"], tmp_path) == [a, b]
     assert resolve_notebooks(["01_alpha"], tmp_path) == [a]  # an exact stem wins over prefixes
     assert resolve_notebooks([str(b)], tmp_path) == [b]
+    assert resolve_notebooks(["01"], tmp_path) == [a]  # the chapter's, not its exercises'
+    assert resolve_notebooks(["exercises/01"], tmp_path) == [b]
+    c = _write(tmp_path / "01_beta.ipynb", "1")
     with pytest.raises(ValueError, match="ambiguous"):
         resolve_notebooks(["01"], tmp_path)
+    assert resolve_notebooks(["01_b"], tmp_path) == [c]
     with pytest.raises(ValueError, match="cannot be combined"):
         resolve_notebooks(["all", "01_alpha"], tmp_path)
 
