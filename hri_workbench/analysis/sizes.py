@@ -34,8 +34,8 @@ class AnalysisSizes:
     val_share, fld_val_share : float
         Share of the training people kept for validation: 20 %, 26 % for FLD (§6.5).
     max_epochs : int
-        Upper bound of a training with early stopping (§6.5 gives none; the authors' code
-        trains at most 50 epochs, as §6.3.1 does).
+        Upper bound of a training with early stopping (§6.5 gives none; ``full`` takes the 50
+        epochs of §6.3.1's trainings).
     patience : int
         Early stopping, §6.5: "a patience equal to four epochs".
     curve_epochs : int
