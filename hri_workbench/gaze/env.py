@@ -416,9 +416,13 @@ class SingleGazeEnv(gym.Env):
         return self._finish()
 
     def step_to(self, target):
-        """The head jumps to ``target`` (infinite speed, Table 3.5)."""
-        t = np.asarray(target, dtype=np.float64).reshape(1, 2)
-        self._vec.theta = np.clip(t, -1.0, 1.0)
+        """The head jumps to ``target`` (2,) (infinite speed, Table 3.5)."""
+        t = np.asarray(target, dtype=np.float64)
+        if t.shape != (2,):
+            raise ValueError(f"target must have shape (2,), got {t.shape}")
+        if not np.isfinite(t).all():
+            raise ValueError("target must be finite")
+        self._vec.theta = np.clip(t.reshape(1, 2), -1.0, 1.0)
         return self._finish()
 
     def _finish(self):

@@ -131,8 +131,7 @@ class DeepRegressor(RegressorMixin, BaseEstimator):
         self.n_features_in_ = int(np.prod(X.shape[1:]))
         return self
 
-    def predict(self, X) -> np.ndarray:
-        """Predicted targets (N, D), in the units of the training targets."""
+    def _check_fitted_input(self, X) -> np.ndarray:
         X = _check_images(X, "X")
         if not hasattr(self, "net_"):
             raise RuntimeError("this DeepRegressor is not fitted yet: call fit first")
@@ -141,11 +140,16 @@ class DeepRegressor(RegressorMixin, BaseEstimator):
             raise ValueError(
                 f"X has images of side {X.shape[1]}, but the network was trained on {expected}"
             )
+        return X
+
+    def predict(self, X) -> np.ndarray:
+        """Predicted targets (N, D), in the units of the training targets."""
+        X = self._check_fitted_input(X)
         return predict(self.net_, X) * self.target_scale_ + self.target_mean_
 
     def features(self, X) -> np.ndarray:
         """The representation entering BN and REG (N, feature_dim): ρ(·) of the thesis."""
-        X = _check_images(X, "X")
+        X = self._check_fitted_input(X)
         self.net_.eval()
         with torch.no_grad():
             return np.concatenate(

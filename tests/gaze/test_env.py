@@ -176,3 +176,14 @@ def test_bad_arguments_are_named():
         env.step(np.array([0, 1, 7]))
     with pytest.raises(TypeError, match="n_envs"):
         SingleGazeEnv(n_envs=2)
+
+
+def test_the_single_form_step_to_checks_its_target():
+    env = SingleGazeEnv(seed=0)
+    env.reset(seed=0)
+    env.step_to(np.array([0.5, 2.0]))
+    np.testing.assert_allclose(env.unwrapped._vec.theta, [[0.5, 1.0]])
+    with pytest.raises(ValueError, match="target must be finite"):
+        env.step_to(np.array([np.nan, 0.0]))
+    with pytest.raises(ValueError, match=r"target must have shape \(2,\), got \(1, 2\)"):
+        env.step_to(np.zeros((1, 2)))

@@ -70,6 +70,8 @@ def test_deep_regressor_input_errors(heads, tiny_plain_backbone):
     reg = DeepRegressor(tiny_plain_backbone)
     with pytest.raises(RuntimeError, match="not fitted"):
         reg.predict(heads.images)
+    with pytest.raises(RuntimeError, match="not fitted"):
+        reg.features(heads.images)
     with pytest.raises(ValueError, match="uint8 images"):
         reg.fit(heads.images.astype(float), heads.pose)
     with pytest.raises(ValueError, match=r"y must have shape \(60, D\)"):

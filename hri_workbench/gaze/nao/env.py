@@ -238,8 +238,10 @@ class NaoGazeEnv(gym.Env):
         return self._advance(self.theta + geo.action_deltas()[int(action)])
 
     def step_to(self, target):
-        """The head jumps to ``target`` (field units; infinite speed, Table 3.5)."""
-        t = np.asarray(target, dtype=np.float64).reshape(2)
+        """The head jumps to ``target`` (2,) (field units; infinite speed, Table 3.5)."""
+        t = np.asarray(target, dtype=np.float64)
+        if t.shape != (2,):
+            raise ValueError(f"target must have shape (2,), got {t.shape}")
         if not np.isfinite(t).all():
             raise ValueError("target must be finite")
         return self._advance(t)
@@ -347,7 +349,10 @@ class NaoVectorEnv(VectorEnv):
 
     def step_to(self, targets):
         """The head jumps to ``targets`` (1, 2) (infinite speed, Table 3.5)."""
-        return self._finish(self.env.step_to(np.asarray(targets, dtype=np.float64).reshape(2)))
+        t = np.asarray(targets, dtype=np.float64)
+        if t.shape != (1, 2):
+            raise ValueError(f"targets must have shape (1, 2), got {t.shape}")
+        return self._finish(self.env.step_to(t[0]))
 
     def close(self, **kwargs):
         """Close the environment."""

@@ -164,3 +164,14 @@ def test_bad_arguments_are_named():
         NaoGazeEnv(perception=PerceptionConfig(ssl_miss=2.0))
     with pytest.raises(TypeError, match="perception must be a PerceptionConfig"):
         NaoGazeEnv(perception={"ssl_miss": 0.5})
+
+
+def test_step_to_checks_the_shape_of_its_target(env):
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=r"target must have shape \(2,\), got \(3,\)"):
+        env.step_to(np.zeros(3))
+    vec = env.as_vector()
+    vec.reset(seed=0)
+    with pytest.raises(ValueError, match=r"targets must have shape \(1, 2\), got \(2,\)"):
+        vec.step_to(np.zeros(2))
+    vec.step_to(np.zeros((1, 2)))
