@@ -20,13 +20,16 @@ widgets, whose static snapshot shows the controls but not the figure: set ``HRI_
 
 One draw at a time
 ------------------
-ipykernel 7 handles messages on subshell threads: a slider's move may run the function on one
-thread while JupyterLab's own requests on another make matplotlib-inline flush every open pyplot
-figure (its ``post_execute`` hook). That flush drew the figure the function was still building,
-at the same time as the function's own ``plt.show()``, and the widget kept a half-drawn figure
-(seen in the browser: tick labels only). So the panel built by :func:`interact` runs its function
-one call at a time, holding a process-wide lock that matplotlib-inline's flush hook is made to
-take too; a move that arrives while a draw runs is folded into a single redraw with the
+ipykernel 7 handles comm messages on subshell threads, and the ``comm`` package triggers the
+shell's ``pre_execute`` / ``post_execute`` events around every one of them. Two ``post_execute``
+hooks draw figures: matplotlib-inline's ``flush_figures`` and pyplot's own
+``_draw_all_if_interactive`` (in interactive mode it redraws every stale figure on its canvas).
+When a slider's move ran the function on one thread, a message handled meanwhile on another
+thread ran those hooks on the figure the function was drawing, on the same Agg canvas, and the
+widget kept a partly drawn PNG (seen in the browser after a mouse drag: the top rows only; the
+PNG the kernel sent was complete, its pixels were not). So the panel built by :func:`interact`
+runs its function one call at a time, holding a process-wide lock that those two hooks are made
+to take too; a move that arrives while a draw runs is folded into a single redraw with the
 controls' latest values, once the draw ends.
 
 Controls
@@ -165,31 +168,50 @@ def _as_widget(name: str, control: Any):
     return w.fixed(control)
 
 
-# held while a panel's function draws, and by matplotlib-inline's flush (_guard_inline_flush)
+# held while a panel's function draws, and by the kernel's drawing hooks (_guard_draw_hooks)
 _PYPLOT = threading.RLock()
 
+# post_execute hooks that draw open pyplot figures: matplotlib-inline's flush and pyplot's own
+# redraw of stale figures in interactive mode (matplotlib.pyplot.install_repl_displayhook)
+_DRAWING_HOOKS = ("flush_figures", "_draw_all_if_interactive")
 
-def _guard_inline_flush() -> None:
-    """Make the kernel's matplotlib-inline ``post_execute`` flush take :data:`_PYPLOT`.
 
-    Done on every redraw (a scan of a short list), since the hook is registered only once pyplot
-    is imported, which may come after the panel is built.
+class _Guarded:
+    """A post_execute hook that runs holding :data:`_PYPLOT`.
+
+    It compares equal to the hook it wraps, so that the hook's owner can still unregister it
+    (``shell.events.unregister`` looks it up with ``==``) and cannot register it twice.
+    """
+
+    def __init__(self, hook: Callable):
+        self.hook = hook
+        functools.update_wrapper(self, hook)
+
+    def __call__(self, *args, **kwargs):
+        with _PYPLOT:
+            return self.hook(*args, **kwargs)
+
+    def __eq__(self, other):
+        return other is self or other is self.hook
+
+    def __hash__(self):
+        return hash(self.hook)
+
+
+def _guard_draw_hooks() -> None:
+    """Make the kernel's post_execute hooks that draw figures take :data:`_PYPLOT`.
+
+    Each hook is replaced in place by a :class:`_Guarded` one. Done on every redraw (a scan of
+    a short list), since the hooks are registered only once pyplot is imported, which may come
+    after the panel is built.
     """
     shell = get_ipython()
     if shell is None:
         return
-    for hook in list(shell.events.callbacks.get("post_execute", [])):
-        if getattr(hook, "__name__", "") != "flush_figures" or hasattr(hook, "hri_guarded"):
-            continue
-
-        @functools.wraps(hook)
-        def guarded(hook=hook):
-            with _PYPLOT:
-                return hook()
-
-        guarded.hri_guarded = True
-        shell.events.unregister("post_execute", hook)
-        shell.events.register("post_execute", guarded)
+    hooks = shell.events.callbacks.get("post_execute", [])
+    for i, hook in enumerate(hooks):
+        if not isinstance(hook, _Guarded) and getattr(hook, "__name__", "") in _DRAWING_HOOKS:
+            hooks[i] = _Guarded(hook)
 
 
 class _SerialInteractive(w.interactive):
@@ -214,7 +236,7 @@ class _SerialInteractive(w.interactive):
             self._running = True
         try:
             while True:
-                _guard_inline_flush()
+                _guard_draw_hooks()
                 with _PYPLOT:
                     super().update(*args)  # reads the controls' values as they are now
                 with self._guard:

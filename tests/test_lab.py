@@ -269,8 +269,7 @@ def _check_whole(panel, first: np.ndarray, moves: list[str]) -> None:
         SHOTS.mkdir(parents=True, exist_ok=True)
         Image.fromarray(pixels).save(SHOTS / "notebook_01_broken_figure.png")
         Image.fromarray(first).save(SHOTS / "notebook_01_first_figure.png")
-    if not 0.7 < ratio < 1.4:
-        # Known and open (issue 15): on an idle machine the kernel sometimes still sends a partly
-        # drawn PNG after the first drag (CI: 0.11x and 0.43x ink), though hw.widgets serialises
-        # the draws; never reproduced on this machine. Reported, not hidden: the test says xfail.
-        pytest.xfail(f"after moves {moves} the kernel's figure holds {ratio:.2f}x the first's ink")
+    assert 0.7 < ratio < 1.4, (
+        f"after moves {moves} the kernel's figure holds {ratio:.2f}x the first's ink: partly drawn"
+        f" (saved under {SHOTS})"
+    )

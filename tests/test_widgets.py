@@ -119,3 +119,62 @@ def test_overlapping_moves_draw_one_at_a_time_and_the_latest_value_wins():
     assert not any(overlapped)
     slider.value = 4
     assert seen[-1] == 4
+
+
+class _Events:
+    """The part of IPython's EventManager that the guard uses (``==`` lookups, as IPython's)."""
+
+    def __init__(self, *hooks):
+        self.callbacks = {"post_execute": list(hooks)}
+
+    def register(self, event, function):
+        if function not in self.callbacks[event]:
+            self.callbacks[event].append(function)
+
+    def unregister(self, event, function):
+        if function not in self.callbacks[event]:
+            raise ValueError(f"{function!r} is not registered")
+        self.callbacks[event].remove(function)
+
+
+def test_the_kernels_drawing_hooks_wait_for_a_panels_draw(monkeypatch):
+    """The cause of issue 15's half-drawn figure: pyplot's and matplotlib-inline's post_execute
+    hooks, run by a comm message on another thread, drew the figure a panel was drawing."""
+    import threading
+    import types
+
+    calls, reached = [], threading.Event()
+
+    def flush_figures():
+        calls.append("flush")
+
+    def _draw_all_if_interactive():
+        calls.append("draw_all")
+
+    def other_hook():
+        calls.append("other")
+        reached.set()
+
+    events = _Events(other_hook, _draw_all_if_interactive, flush_figures)
+    monkeypatch.setattr(widgets, "get_ipython", lambda: types.SimpleNamespace(events=events))
+    widgets._guard_draw_hooks()
+    widgets._guard_draw_hooks()  # idempotent
+    hooks = events.callbacks["post_execute"]
+    assert hooks[0] is other_hook  # a hook that does not draw is left alone
+    assert [type(h) for h in hooks[1:]] == [widgets._Guarded] * 2
+    assert hooks[1] == _draw_all_if_interactive and hooks[2] == flush_figures
+
+    with widgets._PYPLOT:  # a panel is drawing: the hooks, on another thread, must wait
+        worker = threading.Thread(target=lambda: [h() for h in list(hooks)])
+        worker.start()
+        assert reached.wait(timeout=60)  # the worker ran the hook before the drawing ones
+        assert calls == ["other"] and worker.is_alive()  # and these wait for the lock
+    worker.join(timeout=10)
+    assert calls == ["other", "draw_all", "flush"]
+
+    # their owners can still unregister them, and cannot register them twice
+    events.register("post_execute", flush_figures)
+    assert len(hooks) == 3
+    events.unregister("post_execute", _draw_all_if_interactive)
+    events.unregister("post_execute", flush_figures)
+    assert hooks == [other_hook]
