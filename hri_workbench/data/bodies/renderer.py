@@ -28,15 +28,12 @@ Background pixels (depth at the far plane) are painted by the faces' background 
 
 from __future__ import annotations
 
-import multiprocessing as mp
-from collections.abc import Iterator
-from concurrent.futures import ProcessPoolExecutor
-
 import numpy as np
 
 from ..._pybullet import pybullet
 from ..faces.renderer import _background  # the faces' painter: one background idea for all
 from ..humanoid import LINK_NAMES, Humanoid, visible_from
+from ..render_pool import render_in_chunks
 from .poses import BodyDraws, People
 from .skeleton import HUMANOID_LANDMARKS, LSP_JOINTS
 
@@ -224,26 +221,6 @@ class BodyRenderer:
         return out
 
 
-_worker: BodyRenderer | None = None
-
-
-def _init_worker(people: People, image_size: int) -> None:
-    global _worker
-    _worker = BodyRenderer(people, image_size)
-
-
-def _render_in_worker(draws: BodyDraws) -> dict[str, np.ndarray]:
-    assert _worker is not None
-    return _worker.render(draws)
-
-
-def _chunks(draws: BodyDraws, chunk: int) -> Iterator[tuple[np.ndarray, BodyDraws]]:
-    order = np.argsort(draws.identity, kind="stable")
-    for start in range(0, len(order), chunk):
-        idx = order[start : start + chunk]
-        yield idx, draws.take(idx)
-
-
 def render_parallel(
     people: People,
     draws: BodyDraws,
@@ -262,30 +239,6 @@ def render_parallel(
         "joints": np.empty((n, _N, 2), dtype=np.float32),
         "visible": np.empty((n, _N), dtype=bool),
     }
-    pieces = list(_chunks(draws, chunk))
-
-    def store(idx, result):
-        for key, value in result.items():
-            out[key][idx] = value
-        if progress is not None:
-            progress(len(idx))
-
-    if n_workers <= 1 or len(pieces) == 1:
-        renderer = BodyRenderer(people, image_size)
-        try:
-            for idx, sub in pieces:
-                store(idx, renderer.render(sub))
-        finally:
-            renderer.close()
-        return out
-    method = "fork" if "fork" in mp.get_all_start_methods() else "spawn"
-    with ProcessPoolExecutor(
-        max_workers=n_workers,
-        mp_context=mp.get_context(method),
-        initializer=_init_worker,
-        initargs=(people, image_size),
-    ) as pool:
-        results = pool.map(_render_in_worker, [s for _, s in pieces])
-        for (idx, _), result in zip(pieces, results, strict=True):
-            store(idx, result)
-    return out
+    return render_in_chunks(
+        BodyRenderer, (people, image_size), draws, draws.identity, out, n_workers, chunk, progress
+    )

@@ -17,17 +17,15 @@ afterwards), so the scene never holds more than one head; work is split over pro
 
 from __future__ import annotations
 
-import multiprocessing as mp
 import os
 import tempfile
-from collections.abc import Iterator
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
 from PIL import Image
 
 from ...validation import check_int
+from ..render_pool import render_in_chunks
 from .head import HeadIdentity, build_mesh, face_points, landmark_points
 from .poses import rotation_matrices
 
@@ -302,26 +300,6 @@ def _quaternions(rot: np.ndarray) -> np.ndarray:
     return Rotation.from_matrix(rot).as_quat()
 
 
-_worker: HeadRenderer | None = None
-
-
-def _init_worker(identities: list[HeadIdentity], image_size: int) -> None:
-    global _worker
-    _worker = HeadRenderer(identities, image_size)
-
-
-def _render_in_worker(params: ImageParams) -> dict[str, np.ndarray]:
-    assert _worker is not None
-    return _worker.render(params)
-
-
-def _chunks(params: ImageParams, chunk: int) -> Iterator[tuple[np.ndarray, ImageParams]]:
-    order = np.argsort(params.identity, kind="stable")
-    for start in range(0, len(order), chunk):
-        idx = order[start : start + chunk]
-        yield idx, params.take(idx)
-
-
 def render_parallel(
     identities: list[HeadIdentity],
     params: ImageParams,
@@ -341,31 +319,13 @@ def render_parallel(
         "visible": np.empty((n, 5), dtype=bool),
         "bbox": np.empty((n, 4), dtype=np.float32),
     }
-    pieces = list(_chunks(params, chunk))
-
-    def store(idx, result):
-        for key, value in result.items():
-            out[key][idx] = value
-        if progress is not None:
-            progress(len(idx))
-
-    if n_workers <= 1 or len(pieces) == 1:
-        renderer = HeadRenderer(identities, image_size)
-        try:
-            for idx, sub in pieces:
-                store(idx, renderer.render(sub))
-        finally:
-            renderer.close()
-        return out
-    method = "fork" if "fork" in mp.get_all_start_methods() else "spawn"
-    with ProcessPoolExecutor(
-        max_workers=n_workers,
-        mp_context=mp.get_context(method),
-        initializer=_init_worker,
-        initargs=(identities, image_size),
-    ) as pool:
-        for (idx, _), result in zip(
-            pieces, pool.map(_render_in_worker, [s for _, s in pieces]), strict=True
-        ):
-            store(idx, result)
-    return out
+    return render_in_chunks(
+        HeadRenderer,
+        (identities, image_size),
+        params,
+        params.identity,
+        out,
+        n_workers,
+        chunk,
+        progress,
+    )
