@@ -10,6 +10,7 @@ lowest of its table (for a *significant* one, when it carries the stars of §6.4
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping
 
 import numpy as np
@@ -107,208 +108,79 @@ def _not_starred(table, long, network, problem, value, text) -> Claim:
     return Claim(text, thesis, _ours_cell(row), "*" not in row["mark"])
 
 
-def _per_problem(problems, make) -> list[Claim]:
-    return [make(p, _PROBLEM_NAMES[p]) for p in problems]
+# The claims of §6.5–6.6, in the order of the thesis's tables: (check, table, network, problem,
+# variants, text). ``problem`` "each" gives one claim per problem of the run; a problem's name,
+# one claim listed always; "if fld" / "if biwi", one claim only when that problem was run.
+# ``{P}`` in the text is the problem's name, ``{N}`` the network's; the checks are above.
+# fmt: off
+_CLAIMS = (
+    ("beats", "table_6_2", "vgg16", "each", ("BN", "none"),
+     "Table 6.2, {P}: BN before REG helps VGG-16 (BN below B̄N)"),
+    ("beats", "table_6_2", "vgg16", "each", ("BN", "BNB"),
+     "Table 6.2, {P}: BN after the activation beats BNB for VGG-16"),
+    ("not_starred", "table_6_2", "resnet50", "each", ("BN",),
+     "Table 6.2, {P}: BN does not significantly help ResNet-50 (no stars)"),
+    ("safest", "table_6_3", "vgg16", "each", ("11",),
+     "Table 6.3, {P}: 11-DO is the safest dropout (never significantly beaten)"),
+    ("worst", "table_6_3", "vgg16", "biwi", ("00",),
+     "Table 6.3, Biwi: 00-DO is the worst dropout"),
+    ("best", "table_6_4", "vgg16", "each", ("CB5",),
+     "Table 6.4, {P}: fine-tuning VGG-16 from CB5 is best"),
+    ("worst", "table_6_5", "resnet50", "each", ("CB5",),
+     "Table 6.5, {P}: fine-tuning ResNet-50 from CB5 only is worst"),
+    ("best", "table_6_6", "vgg16", "each", ("FC2",),
+     "Table 6.6, {P}: regressing VGG-16 from FC2 is best"),
+    # the thesis's FLD exceptions (§6.5.3–6.5.5)
+    ("best", "table_6_5", "resnet50", "if fld", ("CB3",),
+     "Table 6.5, FLD: fine-tuning ResNet-50 from CB3 (its baseline) is best"),
+    ("best", "table_6_7", "resnet50", "if fld", ("CB5",),
+     "Table 6.7, FLD: regressing ResNet-50 from CB5 beats GAP"),
+    ("best", "table_6_8", "vgg16", "if fld", ("gmp",),
+     "Table 6.8, FLD: GMP is the best pooling for {N}"),
+    ("best", "table_6_8", "resnet50", "if fld", ("gmp",),
+     "Table 6.8, FLD: GMP is the best pooling for {N}"),
+    # §6.6: mirroring and the pre-processings
+    ("beats", "table_6_9", "vgg16", "each", (True, False),
+     "Table 6.9, {P}: mirroring the training images helps {N}"),
+    ("best", "table_6_10", "vgg16", "if fld", ("eps-0",),
+     "Table 6.10, FLD: ε-0 is the best crop for {N}"),
+    ("worst", "table_6_10", "vgg16", "if fld", ("eps-50",),
+     "Table 6.10, FLD: ε-50 is the worst crop for {N}"),
+    ("beats", "table_6_9", "resnet50", "each", (True, False),
+     "Table 6.9, {P}: mirroring the training images helps {N}"),
+    ("best", "table_6_10", "resnet50", "if fld", ("eps-0",),
+     "Table 6.10, FLD: ε-0 is the best crop for {N}"),
+    ("worst", "table_6_10", "resnet50", "if fld", ("eps-50",),
+     "Table 6.10, FLD: ε-50 is the worst crop for {N}"),
+    ("best", "table_6_10", "vgg16", "if biwi", ("224",),
+     "Table 6.10, Biwi: the 224 window is best for VGG-16"),
+    ("worst", "table_6_10", "resnet50", "if biwi", ("224",),
+     "Table 6.10, Biwi: the 224 window is worst for ResNet-50"),
+)
+# fmt: on
+
+_CHECKS = {
+    "beats": _beats,
+    "not_starred": _not_starred,
+    "safest": _safest,
+    "best": functools.partial(_extreme, best=True),
+    "worst": functools.partial(_extreme, best=False),
+}
 
 
-def _network_variant_claims(m: Mapping[str, pd.DataFrame], problems) -> list[Claim]:
-    t2, t3, t4, t5, t6 = (m.get(f"table_6_{k}") for k in (2, 3, 4, 5, 6))
+def _factor_claims(m: Mapping[str, pd.DataFrame], problems) -> list[Claim]:
+    """The claims of :data:`_CLAIMS` for the problems of this run."""
     out = []
-    out += _per_problem(
-        problems,
-        lambda p, P: _beats(
-            "table_6_2",
-            t2,
-            "vgg16",
-            p,
-            "BN",
-            "none",
-            f"Table 6.2, {P}: BN before REG helps VGG-16 (BN below B̄N)",
-        ),
-    )
-    out += _per_problem(
-        problems,
-        lambda p, P: _beats(
-            "table_6_2",
-            t2,
-            "vgg16",
-            p,
-            "BN",
-            "BNB",
-            f"Table 6.2, {P}: BN after the activation beats BNB for VGG-16",
-        ),
-    )
-    out += _per_problem(
-        problems,
-        lambda p, P: _not_starred(
-            "table_6_2",
-            t2,
-            "resnet50",
-            p,
-            "BN",
-            f"Table 6.2, {P}: BN does not significantly help ResNet-50 (no stars)",
-        ),
-    )
-    out += _per_problem(
-        problems,
-        lambda p, P: _safest(
-            "table_6_3",
-            t3,
-            "vgg16",
-            p,
-            "11",
-            f"Table 6.3, {P}: 11-DO is the safest dropout (never significantly beaten)",
-        ),
-    )
-    out.append(
-        _extreme(
-            "table_6_3",
-            t3,
-            "vgg16",
-            "biwi",
-            "00",
-            "Table 6.3, Biwi: 00-DO is the worst dropout",
-            best=False,
-        )
-    )
-    out += _per_problem(
-        problems,
-        lambda p, P: _extreme(
-            "table_6_4",
-            t4,
-            "vgg16",
-            p,
-            "CB5",
-            f"Table 6.4, {P}: fine-tuning VGG-16 from CB5 is best",
-            best=True,
-        ),
-    )
-    out += _per_problem(
-        problems,
-        lambda p, P: _extreme(
-            "table_6_5",
-            t5,
-            "resnet50",
-            p,
-            "CB5",
-            f"Table 6.5, {P}: fine-tuning ResNet-50 from CB5 only is worst",
-            best=False,
-        ),
-    )
-    out += _per_problem(
-        problems,
-        lambda p, P: _extreme(
-            "table_6_6",
-            t6,
-            "vgg16",
-            p,
-            "FC2",
-            f"Table 6.6, {P}: regressing VGG-16 from FC2 is best",
-            best=True,
-        ),
-    )
-    if "fld" in problems:  # the thesis's FLD exceptions (§6.5.3–6.5.5)
-        t7, t8 = m.get("table_6_7"), m.get("table_6_8")
-        out.append(
-            _extreme(
-                "table_6_5",
-                t5,
-                "resnet50",
-                "fld",
-                "CB3",
-                "Table 6.5, FLD: fine-tuning ResNet-50 from CB3 (its baseline) is best",
-                best=True,
-            )
-        )
-        out.append(
-            _extreme(
-                "table_6_7",
-                t7,
-                "resnet50",
-                "fld",
-                "CB5",
-                "Table 6.7, FLD: regressing ResNet-50 from CB5 beats GAP",
-                best=True,
-            )
-        )
-        for network in ("vgg16", "resnet50"):
-            out.append(
-                _extreme(
-                    "table_6_8",
-                    t8,
-                    network,
-                    "fld",
-                    "gmp",
-                    f"Table 6.8, FLD: GMP is the best pooling for {_NETWORK_NAMES[network]}",
-                    best=True,
-                )
-            )
-    return out
-
-
-def _preprocessing_claims(m: Mapping[str, pd.DataFrame], problems) -> list[Claim]:
-    t9, t10 = m.get("table_6_9"), m.get("table_6_10")
-    out = []
-    for network in ("vgg16", "resnet50"):
-        N = _NETWORK_NAMES[network]
-        out += _per_problem(
-            problems,
-            lambda p, P, n=network, N=N: _beats(
-                "table_6_9",
-                t9,
-                n,
-                p,
-                True,
-                False,
-                f"Table 6.9, {P}: mirroring the training images helps {N}",
-            ),
-        )
-        if "fld" in problems:
-            out.append(
-                _extreme(
-                    "table_6_10",
-                    t10,
-                    network,
-                    "fld",
-                    "eps-0",
-                    f"Table 6.10, FLD: ε-0 is the best crop for {N}",
-                    best=True,
-                )
-            )
-            out.append(
-                _extreme(
-                    "table_6_10",
-                    t10,
-                    network,
-                    "fld",
-                    "eps-50",
-                    f"Table 6.10, FLD: ε-50 is the worst crop for {N}",
-                    best=False,
-                )
-            )
-    if "biwi" in problems:
-        out.append(
-            _extreme(
-                "table_6_10",
-                t10,
-                "vgg16",
-                "biwi",
-                "224",
-                "Table 6.10, Biwi: the 224 window is best for VGG-16",
-                best=True,
-            )
-        )
-        out.append(
-            _extreme(
-                "table_6_10",
-                t10,
-                "resnet50",
-                "biwi",
-                "224",
-                "Table 6.10, Biwi: the 224 window is worst for ResNet-50",
-                best=False,
-            )
-        )
+    for check, table, network, where, variants, text in _CLAIMS:
+        if where == "each":
+            chosen = problems
+        elif where.startswith("if "):
+            chosen = [where[3:]] if where[3:] in problems else []
+        else:
+            chosen = [where]
+        for problem in chosen:
+            words = text.format(P=_PROBLEM_NAMES[problem], N=_NETWORK_NAMES[network])
+            out.append(_CHECKS[check](table, m.get(table), network, problem, *variants, words))
     return out
 
 
@@ -355,7 +227,6 @@ def claims(
     """
     problems = tuple(problems)
     return [
-        *_network_variant_claims(measured, problems),
-        *_preprocessing_claims(measured, problems),
+        *_factor_claims(measured, problems),
         _figure_claim(figure_6_4),
     ]

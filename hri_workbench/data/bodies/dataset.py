@@ -19,6 +19,7 @@ from ...progress import progress_bar
 from ...validation import check_int, check_real
 from ..cache import cached_arrays
 from ..faces.splits import identity_split  # re-exported: splits by person work on any data
+from ..rows import ImageRows
 from .poses import sample_draws, sample_people
 from .renderer import render_parallel
 from .skeleton import LSP_JOINTS, MIRROR_ORDER, mirror_joints
@@ -41,7 +42,7 @@ IMAGENET_MEAN_RGB = (123.675, 116.28, 103.53)
 
 
 @dataclass
-class BodyPoseData:
+class BodyPoseData(ImageRows):
     """Rendered people and their 14 joints (numpy arrays, one row per image).
 
     Attributes
@@ -62,33 +63,13 @@ class BodyPoseData:
     identity: np.ndarray
 
     def __post_init__(self):
-        n = len(self.images)
-        for f in fields(self):
-            value = getattr(self, f.name)
-            if len(value) != n:
-                raise ValueError(f"{f.name} has {len(value)} rows but images has {n}")
-        if self.images.ndim != 4 or self.images.shape[3] != 3 or self.images.dtype != np.uint8:
-            raise ValueError(
-                f"images must be uint8 (N, S, S, 3), got {self.images.dtype} {self.images.shape}"
-            )
+        self._check_rows()
         if self.joints.shape[1:] != (len(LSP_JOINTS), 2):
             raise ValueError(f"joints must have shape (N, 14, 2), got {self.joints.shape}")
-
-    def __len__(self) -> int:
-        return len(self.images)
-
-    def __getitem__(self, index) -> BodyPoseData:
-        index = np.arange(len(self))[index] if not isinstance(index, np.ndarray) else index
-        return BodyPoseData(**{f.name: getattr(self, f.name)[index] for f in fields(self)})
 
     def subset(self, indices) -> BodyPoseData:
         """The rows ``indices`` (an index array, a slice or a boolean mask)."""
         return self[np.asarray(indices) if not isinstance(indices, slice) else indices]
-
-    @property
-    def image_size(self) -> int:
-        """Side S of the square images, in pixels."""
-        return self.images.shape[1]
 
     @property
     def joint_targets(self) -> np.ndarray:

@@ -13,6 +13,7 @@ from ...profiles import n_cores
 from ...progress import progress_bar
 from ...validation import check_choice, check_int, check_real
 from ..cache import cached_arrays
+from ..rows import ImageRows
 from .head import LANDMARK_NAMES, MIRROR_ORDER, sample_identities
 from .poses import POSE_KINDS, sample_poses
 from .renderer import ImageParams, render_parallel, sample_backgrounds
@@ -36,7 +37,7 @@ RENDERER_VERSION = 1
 
 
 @dataclass
-class HeadPoseData:
+class HeadPoseData(ImageRows):
     """Rendered heads and their labels (numpy arrays, one row per image).
 
     Attributes
@@ -62,27 +63,7 @@ class HeadPoseData:
     identity: np.ndarray
 
     def __post_init__(self):
-        n = len(self.images)
-        for f in fields(self):
-            value = getattr(self, f.name)
-            if len(value) != n:
-                raise ValueError(f"{f.name} has {len(value)} rows but images has {n}")
-        if self.images.ndim != 4 or self.images.shape[3] != 3 or self.images.dtype != np.uint8:
-            raise ValueError(
-                f"images must be uint8 (N, S, S, 3), got {self.images.dtype} {self.images.shape}"
-            )
-
-    def __len__(self) -> int:
-        return len(self.images)
-
-    def __getitem__(self, index) -> HeadPoseData:
-        index = np.arange(len(self))[index] if not isinstance(index, np.ndarray) else index
-        return HeadPoseData(**{f.name: getattr(self, f.name)[index] for f in fields(self)})
-
-    @property
-    def image_size(self) -> int:
-        """Side S of the square images, in pixels."""
-        return self.images.shape[1]
+        self._check_rows()
 
     @property
     def face_width(self) -> np.ndarray:
