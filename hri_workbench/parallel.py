@@ -5,7 +5,10 @@ trainings of a grid). A structured SVM, libsvm or a small network's training kee
 at most, so on a 2-core laptop two of them side by side take about the time of one.
 :func:`run_jobs` runs ``fn(**job)`` for every job in joblib's process pool (loky, whose workers
 stay up between calls), each worker with one thread for torch and the BLAS, and returns the
-results in the order of the jobs, with a progress bar as they end.
+results in the order of the jobs, with a progress bar as they end. Jobs of unequal length can
+say how long each is expected to take (``cost``): the pool then starts the longest first, so that
+no worker is left with a long job at the end while the others wait (the results still come back
+in the order of the jobs).
 
 How many workers: ``HRI_JOBS`` when set, else 1 in the ``ci`` profile (its jobs are too small to
 pay a worker's start-up) and the machine's cores (:func:`hri_workbench.profiles.n_cores`)
@@ -16,6 +19,7 @@ threads, so a run with another ``HRI_JOBS`` can differ in the last digits.
 
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
@@ -62,6 +66,7 @@ def run_jobs(
     workers: int | None = None,
     desc: str | None = None,
     progress: bool = True,
+    cost: Sequence[float] | None = None,
 ) -> list:
     """``[fn(**job) for job in jobs]``, side by side in worker processes when there are several.
 
@@ -76,13 +81,25 @@ def run_jobs(
     desc : str, optional
         The progress bar's label.
     progress : bool, default True
+    cost : sequence of float, optional
+        Each job's expected duration, in any unit (a count of trainings will do): with several
+        workers the jobs start longest first (ties in the order of ``jobs``), a greedy
+        longest-processing-time schedule. With one worker, or without ``cost``, they run in the
+        order of ``jobs``. Every job seeds itself, so its result does not depend on when or where
+        it runs.
 
     Returns
     -------
     list
         The results, in the order of ``jobs``.
+
+    Raises
+    ------
+    ValueError
+        When ``cost`` does not give one finite number per job.
     """
     jobs = list(jobs)
+    order = _submission_order(len(jobs), cost)
     workers = n_jobs(len(jobs)) if workers is None else max(1, min(int(workers), len(jobs) or 1))
     bar = progress_bar(total=len(jobs), desc=desc, disable=not progress)
     results = []
@@ -91,9 +108,22 @@ def run_jobs(
             results.append(fn(**job))
             bar.update(1)
     else:
+        done = [None] * len(jobs)
         pool = Parallel(n_jobs=workers, backend="loky", return_as="generator")
-        for result in pool(delayed(_one_thread_call)(fn, job) for job in jobs):
-            results.append(result)
+        calls = (delayed(_one_thread_call)(fn, jobs[i]) for i in order)
+        for i, result in zip(order, pool(calls), strict=True):
+            done[i] = result
             bar.update(1)
+        results = done
     finish(bar)
     return results
+
+
+def _submission_order(n: int, cost: Sequence[float] | None) -> list[int]:
+    """The jobs' indices, longest ``cost`` first (stable: ties keep their order)."""
+    if cost is None:
+        return list(range(n))
+    cost = [float(c) for c in cost]
+    if len(cost) != n or not all(math.isfinite(c) for c in cost):
+        raise ValueError(f"cost must hold one finite number per job ({n}), got {cost!r}")
+    return sorted(range(n), key=lambda i: -cost[i])

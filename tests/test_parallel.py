@@ -7,7 +7,7 @@ import os
 import numpy as np
 import pytest
 
-from hri_workbench.parallel import n_jobs, run_jobs
+from hri_workbench.parallel import _submission_order, n_jobs, run_jobs
 
 
 def draw(seed: int, n: int = 3):
@@ -50,3 +50,20 @@ def test_how_many_workers(monkeypatch):
     monkeypatch.setenv("HRI_JOBS", "0")
     with pytest.raises(ValueError, match="HRI_JOBS must be a positive integer, got '0'"):
         n_jobs(8)
+
+
+def test_jobs_with_costs_start_longest_first_and_come_back_in_their_order():
+    jobs = [{"seed": s} for s in (5, 1, 4, 2, 3)]
+    cost = [1.0, 3.0, 2.0, 3.0, 0.5]
+    assert _submission_order(5, cost) == [1, 3, 2, 0, 4]  # longest first, ties in job order
+    assert _submission_order(3, None) == [0, 1, 2]
+    alone = run_jobs(draw, jobs, workers=1, progress=False)
+    longest_first = run_jobs(draw, jobs, workers=2, progress=False, cost=cost)
+    for (a, _, _), (b, _, _) in zip(alone, longest_first, strict=True):
+        np.testing.assert_array_equal(a, b)
+
+
+@pytest.mark.parametrize("cost", [[1.0, 2.0], [1.0, 2.0, float("nan")]])
+def test_a_cost_per_job_or_an_error(cost):
+    with pytest.raises(ValueError, match=r"cost must hold one finite number per job \(3\)"):
+        run_jobs(fail_on_two, [{"x": 1}, {"x": 3}, {"x": 4}], workers=1, progress=False, cost=cost)

@@ -71,8 +71,16 @@ __all__ = [
 # the three methods on one data set
 
 
+#: The methods of Fig. 5.8 and Table 5.4, in the order of their rows.
+_METHODS = ("L2", "Biweight", "DeepGUM")
+
+#: How the methods of a data set are split into jobs that run side by side: DeepGUM starts from
+#: the L2 weights, so they train in one job, one after the other; Biweight trains alone.
+_JOB_METHODS = (("L2", "DeepGUM"), ("Biweight",))
+
+
 def _fit_all(
-    net_spec, train, val, test_inputs, sizes, seed, info, *, reuse=None, **kw
+    net_spec, train, val, test_inputs, sizes, seed, info, *, reuse=None, methods=_METHODS, **kw
 ) -> list[RobustFit]:
     """L2, Biweight and DeepGUM on one data set; DeepGUM starts from the L2 weights.
 
@@ -80,7 +88,15 @@ def _fit_all(
     by method ("L2", "Biweight"; DeepGUM, whose fit depends on the granularity, by
     "DeepGUM/<granularity>"): they are returned again (copies with ``info`` updated) instead of
     being retrained. An empty dict given is filled in.
+
+    ``methods`` (of "L2", "Biweight", "DeepGUM") are the fits returned, in that order. Every
+    fit seeds itself with ``seed``, so a method's fit does not depend on which others train
+    beside it; DeepGUM needs the L2 fit, which is trained for it (and not returned unless
+    asked for).
     """
+    unknown = set(methods) - set(_METHODS)
+    if unknown or not methods:
+        raise ValueError(f"methods must be some of {_METHODS}, got {tuple(methods)!r}")
 
     def once(method, key, start_seconds=0.0, **extra):
         if reuse is not None and key in reuse:
@@ -96,12 +112,40 @@ def _fit_all(
             reuse[key] = out
         return out
 
-    l2, l2_state = once("L2", "L2")
-    bw, _ = once("Biweight", "Biweight")
-    gran = kw.get("granularity", "image")
-    # DeepGUM's time includes its initialisation, the L2 training
-    gum, _ = once("DeepGUM", f"DeepGUM/{gran}", l2.seconds, l2_state=l2_state)
-    return [l2, bw, gum]
+    fits = {}
+    if "L2" in methods or "DeepGUM" in methods:
+        fits["L2"], l2_state = once("L2", "L2")
+    if "Biweight" in methods:
+        fits["Biweight"], _ = once("Biweight", "Biweight")
+    if "DeepGUM" in methods:
+        gran = kw.get("granularity", "image")
+        # DeepGUM's time includes its initialisation, the L2 training
+        l2 = fits["L2"]
+        fits["DeepGUM"], _ = once("DeepGUM", f"DeepGUM/{gran}", l2.seconds, l2_state=l2_state)
+    return [fits[m] for m in _METHODS if m in methods]
+
+
+def _job_cost(methods, n_deepgum: int = 1) -> float:
+    """A job's expected length in trainings: L2 and Biweight one each, DeepGUM about two.
+
+    DeepGUM alternates EM steps and SGD trainings (up to ``max_outer``); in the ``class``
+    profile's Fig. 5.8 and Table 5.4 it took 1.5 to 3 times an L2 training (on top of the L2
+    start, which it includes). Only the order of the costs matters (:func:`~hri_workbench.
+    parallel.run_jobs` starts the longest jobs first).
+    """
+    cost = 0.0
+    if "L2" in methods or "DeepGUM" in methods:
+        cost += 1.0
+    if "Biweight" in methods:
+        cost += 1.0
+    if "DeepGUM" in methods:
+        cost += 2.0 * n_deepgum
+    return cost
+
+
+def _by_method(fits):
+    """(row, fit) pairs sorted into the rows' method order (:data:`_METHODS`)."""
+    return sorted(fits, key=lambda pair: _METHODS.index(pair[1].method))
 
 
 # --------------------------------------------------------------------------------------------
@@ -164,30 +208,54 @@ def run_figure_5_8(
     # the rate-0 cells are one job; every other cell is a job of its own, side by side
     clean = [i for i, (_, rate) in enumerate(cells) if rate == 0]
     groups = ([clean] if clean else []) + [[i] for i in range(len(cells)) if i not in clean]
+    # and each group is two jobs: L2 then DeepGUM (which starts from it), and Biweight alone;
+    # the longest start first
     shared = {"net_spec": net_spec, "parts": (train, val, test), "prefixes": prefixes}
-    jobs = [
-        {**shared, "cells": [(i, *cells[i]) for i in group], "sizes": sizes, "seed": seed}
-        for group in groups
-    ]
-    done = {}
-    for result in run_jobs(figure_5_8_cells, jobs, desc="Fig. 5.8", progress=progress):
-        done.update(result)
+    jobs, cost = [], []
+    for group in groups:
+        n_gum = len({GRANULARITY[cells[i][0]] for i in group})  # DeepGUMs a clean group trains
+        for methods in _JOB_METHODS:
+            jobs.append(
+                {
+                    **shared,
+                    "cells": [(i, *cells[i]) for i in group],
+                    "sizes": sizes,
+                    "seed": seed,
+                    "methods": methods,
+                }
+            )
+            cost.append(_job_cost(methods, n_gum))
+    done = {i: [] for i in range(len(cells))}
+    for result in run_jobs(figure_5_8_cells, jobs, desc="Fig. 5.8", progress=progress, cost=cost):
+        for i, pairs in result.items():
+            done[i].extend(pairs)
     rows, fits = [], {}
     for i in range(len(cells)):
-        for row, f in done[i]:
+        for row, f in _by_method(done[i]):
             rows.append(row)
             fits[(row["type"], row["rate"], f.method)] = f
     return pd.DataFrame(rows), fits
 
 
-def figure_5_8_cells(net_spec: Net, parts, prefixes: dict, cells, sizes: Chapter5Sizes, seed: int):
+def figure_5_8_cells(
+    net_spec: Net,
+    parts,
+    prefixes: dict,
+    cells,
+    sizes: Chapter5Sizes,
+    seed: int,
+    methods=_METHODS,
+):
     """Fig. 5.8's (type, rate) ``cells`` ((index, type, rate) triples), one after the other.
+
+    ``methods`` (of L2, Biweight, DeepGUM) are the fits made; every fit seeds itself, so that
+    a cell's methods can run in separate jobs and give the fits of a single one.
 
     Returns
     -------
     dict
-        By cell index: the (row, fit) pairs of L2, Biweight and DeepGUM. Cells of rate 0 share
-        their L2 and Biweight fits (the labels are the same).
+        By cell index: the (row, fit) pairs of ``methods``, in the order L2, Biweight,
+        DeepGUM. Cells of rate 0 share their L2 and Biweight fits (the labels are the same).
     """
     train, val, test = parts
     size = train.image_size
@@ -211,6 +279,7 @@ def figure_5_8_cells(net_spec: Net, parts, prefixes: dict, cells, sizes: Chapter
             mirror_targets=landmark_mirror_targets(size),
             mirror_weights=landmark_mirror_weights if gran == "landmark" else None,
             reuse=clean if rate == 0 else None,
+            methods=methods,
         )
         out[i] = []
         for f in group:
@@ -300,13 +369,27 @@ def run_table_5_4(
     pre_all = net_spec.prefix(heads.images, mirror=True)
     groups = identity_folds(heads, sizes.folds, seed=seed)
     shared = {"net_spec": net_spec, "heads": heads, "pre_all": pre_all, "sizes": sizes}
+    # each fold is two jobs, L2 then DeepGUM (which starts from it) and Biweight alone; the
+    # longest start first
     jobs = [
-        {**shared, "fold": fold, "people": people, "noisy": noisy, "mask": mask, "seed": seed}
+        {
+            **shared,
+            "fold": fold,
+            "people": people,
+            "noisy": noisy,
+            "mask": mask,
+            "seed": seed,
+            "methods": methods,
+        }
         for fold, people in enumerate(groups)
+        for methods in _JOB_METHODS
     ]
+    cost = [_job_cost(job["methods"]) for job in jobs]
+    done = run_jobs(table_5_4_fold, jobs, desc="Table 5.4 folds", progress=progress, cost=cost)
     rows, fits = [], {}
-    for result in run_jobs(table_5_4_fold, jobs, desc="Table 5.4 folds", progress=progress):
-        for row, f in result:
+    n_jobs = len(_JOB_METHODS)
+    for fold in range(len(groups)):
+        for row, f in _by_method(p for r in done[n_jobs * fold : n_jobs * (fold + 1)] for p in r):
             rows.append(row)
             fits[(row["fold"], f.method)] = f
     return pd.DataFrame(rows), fits
@@ -317,8 +400,13 @@ def _opposite_yaw(targets):
     return -targets
 
 
-def table_5_4_fold(net_spec: Net, heads, pre_all, sizes, fold, people, noisy, mask, seed):
-    """One fold of Table 5.4: L2, Biweight and DeepGUM, their rows and fits."""
+def table_5_4_fold(
+    net_spec: Net, heads, pre_all, sizes, fold, people, noisy, mask, seed, methods=_METHODS
+):
+    """One fold of Table 5.4: ``methods`` (L2, Biweight and DeepGUM), their rows and fits.
+
+    Every fit seeds itself, so that a fold's methods can run in separate jobs.
+    """
     yaw = heads.pose[:, 1:2].astype(np.float64)
     tr, va, te = fold_indices(heads.identity, people, seed + fold)
     group = _fit_all(
@@ -331,6 +419,7 @@ def table_5_4_fold(net_spec: Net, heads, pre_all, sizes, fold, people, noisy, ma
         {"fold": fold},
         granularity="image",
         mirror_targets=_opposite_yaw,
+        methods=methods,
     )
     out = []
     for f in group:

@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
+import dataclasses
 from types import SimpleNamespace
 
 import numpy as np
+import pandas as pd
 import pytest
+import torch
 
 import hri_workbench as hw
+from hri_workbench.regression.training import PrefixFeatures
 from hri_workbench.robust import experiments as c5
 from hri_workbench.robust.fits import RobustFit
 
@@ -24,7 +28,7 @@ class _FakeNet:
         return np.arange(len(images))
 
 
-def _fake_fit_all(net_spec, train, val, test_inputs, sizes, seed, info, **kw):
+def _fake_fit_all(net_spec, train, val, test_inputs, sizes, seed, info, methods=c5._METHODS, **kw):
     """Each method predicts the labels it was given shifted by its own offset."""
     _, labels = train
     shapes = {  # DeepGUM's r at its granularity, Biweight's per component
@@ -34,6 +38,8 @@ def _fake_fit_all(net_spec, train, val, test_inputs, sizes, seed, info, **kw):
     }
     out = []
     for offset, method in enumerate(("L2", "Biweight", "DeepGUM")):
+        if method not in methods:
+            continue
         shape = shapes[method]
         outliers = None if shape is None else np.zeros(shape, dtype=bool)
         result = SimpleNamespace(outliers=outliers, outer=[1, 2])
@@ -100,3 +106,91 @@ def test_fit_all_trains_clean_labels_once_per_method_and_granularity(monkeypatch
     # without reuse every call trains all three
     c5._fit_all(*args, {}, granularity="image")
     assert len(calls) == 7
+
+
+def _fake_fit_robust(calls):
+    """A stand-in for ``fit_robust``: the fit's numbers depend on its method, labels and seed."""
+
+    def fit_robust(method, net_spec, train, val, test_inputs, sizes, *, seed, info=None, **kw):
+        calls.append((method, kw.get("granularity"), kw.get("l2_state") is not None))
+        _, labels = train
+        value = {"L2": 1.0, "Biweight": 2.0, "DeepGUM": 3.0}[method] + seed + labels.mean()
+        landmark = kw.get("granularity") == "landmark"
+        shape = {  # Biweight's outliers per component, DeepGUM's at its granularity
+            "L2": None,
+            "Biweight": labels.shape,
+            "DeepGUM": (len(labels), labels.shape[1] // 2) if landmark else labels.shape[:1],
+        }[method]
+        outliers = None if shape is None else np.resize(labels.ravel() > 1.0, shape)
+        result = SimpleNamespace(outliers=outliers, outer=[1])
+        pred = np.full((len(test_inputs), labels.shape[1]), value)
+        fit = RobustFit(method, pred, result, labels - value, 1.0, dict(info or {}))
+        return fit, {"weights": value}
+
+    return fit_robust
+
+
+class _FakePrefixNet:
+    """Stands for :class:`~.fits.Net` in Table 5.4: prefix features are the row numbers."""
+
+    def prefix(self, images, mirror=True):
+        rows = torch.arange(len(images), dtype=torch.float32)[:, None]
+        return PrefixFeatures(rows, rows if mirror else None)
+
+
+def _frames_equal(a, b):
+    a, b = a.drop(columns="seconds"), b.drop(columns="seconds")
+    assert a.columns.tolist() == b.columns.tolist()
+    pd.testing.assert_frame_equal(a, b)
+
+
+def test_fit_all_gives_the_same_fits_split_by_method(monkeypatch):
+    calls = []
+    monkeypatch.setattr(c5, "fit_robust", _fake_fit_robust(calls))
+    rng = np.random.default_rng(0)
+    data = (np.zeros((8, 1)), rng.normal(size=(8, 10)))
+    args = (None, data, data, np.zeros((3, 1)), None, 4, {"type": "NGO"})
+    together = c5._fit_all(*args, granularity="landmark")
+    chain = c5._fit_all(*args, granularity="landmark", methods=("L2", "DeepGUM"))
+    alone = c5._fit_all(*args, granularity="landmark", methods=("Biweight",))
+    assert [f.method for f in chain + alone] == ["L2", "DeepGUM", "Biweight"]
+    by_method = {f.method: f for f in chain + alone}
+    for f in together:
+        np.testing.assert_array_equal(by_method[f.method].predictions, f.predictions)
+    assert calls[-3:] == [
+        ("L2", "landmark", False),
+        ("DeepGUM", "landmark", True),
+        ("Biweight", "landmark", False),
+    ]
+    # DeepGUM alone still trains its L2 start, and returns only itself
+    (gum,) = c5._fit_all(*args, granularity="landmark", methods=("DeepGUM",))
+    assert gum.method == "DeepGUM" and calls[-2][0] == "L2"
+    with pytest.raises(ValueError, match="methods must be some of"):
+        c5._fit_all(*args, methods=("L1",))
+
+
+def test_figure_5_8_and_table_5_4_give_the_rows_of_unsplit_jobs_in_their_order(faces, monkeypatch):
+    """Each cell (fold) runs as two jobs started longest first; the rows come back as before."""
+    monkeypatch.setenv("HRI_JOBS", "1")  # the fake fit_robust lives in this process only
+    calls = []
+    monkeypatch.setattr(c5, "fit_robust", _fake_fit_robust(calls))
+    monkeypatch.setattr(c5, "_JOB_METHODS", (("L2", "Biweight", "DeepGUM"),))
+    sizes = dataclasses.replace(hw.profile("ci").robust, rates=(0.0, 0.3))
+    frame_one, fits_one = c5.run_figure_5_8(faces, _FakeNet(), sizes, progress=False)
+    folds_one, _ = c5.run_table_5_4(faces, _FakePrefixNet(), sizes, progress=False)
+    monkeypatch.undo()
+    monkeypatch.setenv("HRI_JOBS", "1")
+    monkeypatch.setattr(c5, "fit_robust", _fake_fit_robust(calls))
+    folds_two, _ = c5.run_table_5_4(faces, _FakePrefixNet(), sizes, progress=False)
+    _frames_equal(folds_one, folds_two)
+    assert folds_two["method"].tolist() == ["L2", "Biweight", "DeepGUM"] * sizes.folds
+    del calls[:]
+    frame_two, fits_two = c5.run_figure_5_8(faces, _FakeNet(), sizes, progress=False)
+    _frames_equal(frame_one, frame_two)
+    assert frame_two["method"].tolist()[:3] == ["L2", "Biweight", "DeepGUM"]
+    assert fits_one.keys() == fits_two.keys()
+    # the rate-0 cells still train L2 and Biweight once, DeepGUM once per granularity
+    n_types = len(sizes.outlier_types)
+    assert [c[0] for c in calls].count("L2") == 1 + n_types
+    assert [c[0] for c in calls].count("Biweight") == 1 + n_types
+    assert [c[0] for c in calls].count("DeepGUM") == 2 + n_types  # at 0 %: landmark, image
