@@ -231,6 +231,10 @@ def run_table_4_4(
     (:func:`table_4_2_data`, rendered at ``image_size``). A fraction of 1 is then Table 4.1's
     VGG-IR-FT of run r, or Table 4.2's (biwi, K = 2) cell of run r: when ``done`` holds it (same
     split, same seed, so the very same computation), it is reused instead of trained again.
+
+    The fits run here, one after the other, with this process's threads: in one-thread workers
+    (:func:`hri_workbench.parallel.run_jobs`) they would round differently (measured on the
+    ``class`` profile: test predictions up to 0.12° apart, the MAE in the fourth decimal).
     """
     s = setup.sizes
     data, same = _table_4_4_data(heads, s, image_size, done)
