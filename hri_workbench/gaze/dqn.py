@@ -45,6 +45,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import io
 import math
 import os
 import time
@@ -430,14 +431,14 @@ class Agent:
         """A fresh greedy policy for ``n_envs`` environments (:class:`~.greedy.GreedyPolicy`)."""
         return GreedyPolicy(self.net, n_envs, self.config.window, self.config.threads)
 
-    def save(self, path: str | os.PathLike) -> Path:
-        """Write the agent to ``path`` (a plain dict through ``torch.save``; atomic)."""
+    def _state(self) -> dict:
+        """The plain dict that :meth:`save` and :meth:`to_bytes` write."""
         name = getattr(self.net, "name", None)
         if name not in NETWORKS:
             raise ValueError(f"only the networks {', '.join(NETWORKS)} can be saved, got {name!r}")
         kwargs = dict(self.net.kwargs)
         kwargs["grid"] = list(kwargs["grid"])
-        state = {
+        return {
             "format": _SAVE_FORMAT,
             "net": name,
             "net_kwargs": kwargs,
@@ -447,22 +448,13 @@ class Agent:
             "final_reward": float(self.final_reward),
             "seconds": float(self.seconds),
         }
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-        try:
-            torch.save(state, tmp)
-            os.replace(tmp, path)
-        finally:
-            tmp.unlink(missing_ok=True)
-        return path
 
     @classmethod
-    def load(cls, path: str | os.PathLike) -> Agent:
-        """Read an agent written by :meth:`save` (``torch.load(weights_only=True)``)."""
-        state = torch.load(path, map_location="cpu", weights_only=True)
-        if state.get("format") != _SAVE_FORMAT:
-            raise ValueError(f"{path} is not an agent saved by Agent.save (format {_SAVE_FORMAT})")
+    def _from_state(cls, state: dict, source: str) -> Agent:
+        if not isinstance(state, dict) or state.get("format") != _SAVE_FORMAT:
+            raise ValueError(
+                f"{source} is not an agent saved by Agent.save (format {_SAVE_FORMAT})"
+            )
         kwargs = dict(state["net_kwargs"])
         kwargs["grid"] = tuple(kwargs["grid"])
         net = make_network(state["net"], **kwargs)
@@ -478,3 +470,35 @@ class Agent:
             final_reward=state["final_reward"],
             seconds=state["seconds"],
         )
+
+    def save(self, path: str | os.PathLike) -> Path:
+        """Write the agent to ``path`` (a plain dict through ``torch.save``; atomic)."""
+        state = self._state()
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+        try:
+            torch.save(state, tmp)
+            os.replace(tmp, path)
+        finally:
+            tmp.unlink(missing_ok=True)
+        return path
+
+    @classmethod
+    def load(cls, path: str | os.PathLike) -> Agent:
+        """Read an agent written by :meth:`save` (``torch.load(weights_only=True)``)."""
+        state = torch.load(path, map_location="cpu", weights_only=True)
+        return cls._from_state(state, str(path))
+
+    def to_bytes(self) -> np.ndarray:
+        """What :meth:`save` writes, as a ``uint8`` array (a study run's ``agent`` array)."""
+        buffer = io.BytesIO()
+        torch.save(self._state(), buffer)
+        return np.frombuffer(buffer.getvalue(), dtype=np.uint8).copy()
+
+    @classmethod
+    def from_bytes(cls, data) -> Agent:
+        """An agent from :meth:`to_bytes`'s array or bytes (read as :meth:`load` reads)."""
+        raw = data.tobytes() if isinstance(data, np.ndarray) else bytes(data)
+        state = torch.load(io.BytesIO(raw), map_location="cpu", weights_only=True)
+        return cls._from_state(state, "these bytes")

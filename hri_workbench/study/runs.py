@@ -98,15 +98,18 @@ def busy(config: dict, seed: int) -> RunResult:
     return RunResult(metrics={"checksum": float(x.sum())})
 
 
-@register("gaze.train", version="1")
+@register("gaze.train", version="2")
 def gaze_train(config: dict, seed: int) -> RunResult:
     """One DQN of chapter 3 trained and evaluated (§3.6.4): Table 3.4's cells, Tables 3.1–3.3.
 
     ``config``: ``net`` and ``reward`` (Table 3.4), optionally ``landmarks`` (Fig. 3.5) and one
     of ``window``, ``gamma``, ``lstm_size`` (Tables 3.1–3.3); the sizes are the profile's
     (``hw.profile().gaze``). Metrics: ``final`` (the mean reward over the last training steps,
-    the thesis's score) and ``greedy``; arrays: ``episodes`` (the greedy policy's mean reward
-    per evaluation episode).
+    the thesis's score) and ``greedy``; arrays: ``episodes`` (the greedy
+    policy's mean reward per evaluation episode) and ``agent`` (the trained agent,
+    :meth:`~hri_workbench.gaze.dqn.Agent.to_bytes`), from which notebook 03 rebuilds the run
+    (:func:`hri_workbench.gaze.experiments.stored_runs`); info: the run's labels and training
+    ``seconds``. Version 2 added ``agent``.
     """
     from ..gaze import experiments  # local: torch and the simulator load only for this run
 
@@ -122,7 +125,7 @@ def gaze_train(config: dict, seed: int) -> RunResult:
     info = {k: v for k, v in run.info.items() if isinstance(v, str | int | float)}
     return RunResult(
         metrics={"final": run.final, "greedy": run.greedy},
-        arrays={"episodes": np.asarray(run.episodes)},
+        arrays={"episodes": np.asarray(run.episodes), "agent": run.agent.to_bytes()},
         info=info,
     )
 
