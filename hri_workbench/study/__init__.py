@@ -10,7 +10,8 @@ thesis's tables. A study killed at any moment resumes without redoing a finished
 losing one (DESIGN §8).
 
 Modules: ``registry`` (run and table registration), ``grid`` (grid files, keys), ``store``
-(SQLite, claims), ``runner`` (the loop, the workers), ``runs`` (the package's own runs: the demo
+(SQLite, claims), ``runner`` (the loop, the workers), ``readback`` (a grid's finished runs for
+a notebook that would otherwise train them), ``runs`` (the package's own runs: the demo
 runs, chapter 3's trainings, chapter 4's Table 4.2 cells), ``cli`` (``hri-workbench study``),
 ``grids/`` (the shipped grids).
 """
@@ -28,6 +29,7 @@ __all__ = [
     "Store",
     "StoreError",
     "Summary",
+    "finished_runs",
     "grid_names",
     "load_grid",
     "register",
@@ -51,6 +53,7 @@ __getattr__ = lazy_getattr(
         "StoreError": "store",
         "Status": "runner",
         "Summary": "runner",
+        "finished_runs": "readback",
         "run": "runner",
         "status": "runner",
     },

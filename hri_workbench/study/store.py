@@ -393,6 +393,30 @@ class Store:
             raise KeyError(f"no run with key {key!r} in {self.path}")
         return unpack_arrays(row[0])
 
+    def finished(self, keys: Iterable[str]) -> dict[str, dict]:
+        """The finished runs among ``keys``: key → ``metrics``, ``info``, ``seconds``, ``profile``.
+
+        What a notebook reads back of a grid's runs (with :meth:`arrays`), e.g.
+        :func:`hri_workbench.gaze.experiments.stored_runs`.
+        """
+        keys = list(keys)
+        out = {}
+        for i in range(0, len(keys), 900):
+            part = keys[i : i + 900]
+            marks = ",".join("?" * len(part))
+            query = (
+                "SELECT key, metrics, info, seconds, profile FROM runs "
+                f"WHERE status = 'done' AND key IN ({marks})"
+            )
+            for key, metrics, info, seconds, prof in self.conn.execute(query, part):
+                out[key] = {
+                    "metrics": json.loads(metrics),
+                    "info": json.loads(info) if info else {},
+                    "seconds": seconds,
+                    "profile": prof,
+                }
+        return out
+
     def failed(self, grid: str | None = None) -> pd.DataFrame:
         """The failed runs: key, run, config (a dict), seed, error (the traceback)."""
         rows = self._rows(grid, None, "failed")
