@@ -72,6 +72,7 @@ __all__ = [
     "run_table_3_5",
     "run_transfer",
     "speaker_terms",
+    "stored_runs",
     "study_table",
     "summary",
     "table_3_4",
@@ -183,10 +184,76 @@ def run_grid(
     return table, out
 
 
-def run_table_3_4(sizes: Chapter3Sizes, nets=None, progress: bool = True):
-    """Table 3.4: every network × both rewards, ``sizes.runs`` trainings each."""
+def run_table_3_4(sizes: Chapter3Sizes, nets=None, progress: bool = True, reuse=None):
+    """Table 3.4: every network × both rewards, ``sizes.runs`` trainings each.
+
+    ``reuse``: runs already trained (e.g. :func:`stored_runs`), taken instead of training again.
+    """
     rows = [{"net": n, "reward": r} for r in REWARDS for n in (nets or NETWORKS)]
-    return run_grid(rows, sizes.runs, sizes, desc="Table 3.4", progress=progress)
+    return run_grid(rows, sizes.runs, sizes, desc="Table 3.4", reuse=reuse, progress=progress)
+
+
+def stored_runs(profile_name: str, store=None, grid="gaze-full", *, verbose: bool = True) -> Runs:
+    """The trainings of ``grid`` that a study store holds, rebuilt as :class:`~.runs.Run`.
+
+    After ``hri-workbench study run gaze-full --store PATH`` (e.g. on a cluster), notebook 03 in
+    the ``full`` profile passes these runs as ``reuse`` to :func:`run_table_3_4`,
+    :func:`run_study` and :func:`run_figure_3_5`, which then train only what the store lacks. A
+    run is the agent the ``gaze.train`` run stored (array ``agent``), its ``final`` and
+    ``greedy`` scores, its evaluation ``episodes`` and its labels and training seconds, as
+    :func:`train_run` returns them. Per row of settings, only the seeds 0, 1, … up to the first
+    missing one are kept (:func:`run_grid` trains the seeds after the reused ones).
+
+    Parameters
+    ----------
+    profile_name : str
+        The notebook's profile; a grid of another profile gives no run (``gaze-full`` is the
+        ``full`` profile's).
+    store : Store or path, optional
+        Default ``reports/study.sqlite`` (:func:`hri_workbench.study.finished_runs`).
+    grid : str or Grid
+    verbose : bool
+        Print what was read (the notebook's output says whether it trained).
+
+    Returns
+    -------
+    Runs
+        Empty when there is no store, or it holds no run of ``grid`` at this code's version.
+    """
+    from ..study import finished_runs  # local: the engine loads only when asked
+    from .dqn import Agent
+
+    store, done, note = finished_runs(grid, profile_name, store)
+    if verbose:
+        print(note)
+    by_row: dict[tuple, dict[int, Run]] = {}
+    rows: dict[tuple, dict] = {}
+    for spec, record in done:
+        row = {k: v for k, v in spec.config.items() if k != "profile"}
+        arrays = store.arrays(spec.key)
+        overrides = {k: row[k] for k in ("window", "gamma", "lstm_size") if k in row}
+        info = {"net": row["net"], "reward": row["reward"], "run": spec.seed}
+        info.update(landmarks=row.get("landmarks", "body"), **overrides)
+        info["seconds"] = float(record["info"].get("seconds", record["seconds"] or np.nan))
+        metrics = record["metrics"]
+        run = Run(
+            Agent.from_bytes(arrays["agent"]),
+            float(metrics["final"]),
+            float(metrics["greedy"]),
+            np.asarray(arrays["episodes"]),
+            info,
+        )
+        key = tuple(sorted(row.items()))
+        rows[key] = row
+        by_row.setdefault(key, {})[spec.seed] = run
+    out = Runs()
+    for key, seeds in by_row.items():
+        prefix = []
+        while len(prefix) in seeds:
+            prefix.append(seeds[len(prefix)])
+        if prefix:
+            out.add(rows[key], prefix)
+    return out
 
 
 def run_study(param: str, values, sizes: Chapter3Sizes, reuse=None, progress: bool = True):

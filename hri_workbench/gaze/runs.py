@@ -99,5 +99,15 @@ class Runs:
     def __len__(self) -> int:
         return len(self._runs)
 
+    def __or__(self, other: Runs) -> Runs:
+        """The settings of both; where both hold one, ``other``'s runs (as ``dict | dict``)."""
+        if not isinstance(other, Runs):
+            return NotImplemented
+        out = Runs()
+        for source in (self, other):
+            for settings, runs in source:
+                out.add(settings, runs)
+        return out
+
     def __repr__(self) -> str:
         return f"Runs({[dict(k) for k in self._runs]})"

@@ -41,6 +41,7 @@ _EXPORTS = {
     "run_table_4_2": "experiments",
     "run_table_4_4": "experiments",
     "table_4_2_data": "experiments",
+    "stored_table_4_2": "experiments",
     "METHODS": "thesis",
     "HOG_METHODS": "thesis",
     "CNN_METHODS": "thesis",

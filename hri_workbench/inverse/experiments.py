@@ -27,6 +27,8 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Sequence
 
+import numpy as np
+import pandas as pd
 from tqdm.auto import tqdm
 
 from ..data.faces import fold_indices, identity_folds, render_heads
@@ -67,6 +69,7 @@ __all__ = [
     "run_table_4_2",
     "run_table_4_4",
     "split_train_val_test",
+    "stored_table_4_2",
     "subsample",
     "summary_table",
     "table_4_1_run",
@@ -161,6 +164,7 @@ def run_table_4_2(
     *,
     datasets: Sequence[str] = ("biwi", "s2g", "ssv"),
     progress: bool = True,
+    stored: Sequence[FitResult] = (),
 ) -> list[FitResult]:
     """Table 4.2: the proposal with each K of ``sizes.k_values`` on each data set.
 
@@ -168,17 +172,71 @@ def run_table_4_2(
     pose sampler (:mod:`hri_workbench.data.faces.poses`: ``s2g`` two Gaussians around
     ±(35°, 60°, 0°), ``ssv`` the uniform poses without the frontal ones); run r splits its
     people with seed r and seeds the model with r.
+
+    ``stored``: cells computed before (:func:`stored_table_4_2`, from a study store); a cell
+    (data set, K, run) found there is taken instead of fitted again, and a data set none of
+    whose cells is left to fit is not rendered.
     """
     s = setup.sizes
+    have = {(r.info["dataset"], r.info["K"], r.info["run"]): r for r in stored}
+    cells = [(name, k, run) for name in datasets for run in range(s.k_runs) for k in s.k_values]
+    todo = [c for c in cells if c not in have]
     for name in datasets:  # rendered (and cached) once, here, before the fits load them
-        table_4_2_data(name, s, image_size)
+        if any(c[0] == name for c in todo):
+            table_4_2_data(name, s, image_size)
     jobs = [
         {"name": name, "run": run, "k": k, "setup": setup, "image_size": image_size}
-        for name in datasets
-        for run in range(s.k_runs)
-        for k in s.k_values
+        for name, k, run in todo
     ]
-    return run_jobs(table_4_2_cell, jobs, desc="Table 4.2", progress=progress)
+    fitted = iter(
+        run_jobs(table_4_2_cell, jobs, desc="Table 4.2", progress=progress) if jobs else []
+    )
+    return [have[c] if c in have else next(fitted) for c in cells]
+
+
+def stored_table_4_2(
+    profile_name: str, store=None, grid="inverse-full", *, verbose: bool = True
+) -> list[FitResult]:
+    """The Table 4.2 cells that a study store holds, as :func:`table_4_2_cell` returns them.
+
+    After ``hri-workbench study run inverse-full --store PATH`` (e.g. on a cluster), notebook 04
+    in the ``full`` profile passes these to :func:`run_table_4_2` (``stored``), which then fits
+    only the cells the store lacks. A cell is rebuilt from the ``inverse.table_4_2_cell`` run:
+    its per-image ``errors`` and ``predictions``, its MAE per angle and their mean, its fit
+    seconds, and the labels ``dataset``, ``K``, ``run`` (the seed); no model (as
+    :func:`table_4_2_cell`, which drops it).
+
+    Parameters
+    ----------
+    profile_name : str
+        The notebook's profile; a grid of another profile gives nothing (``inverse-full`` is
+        the ``full`` profile's).
+    store : Store or path, optional
+        Default ``reports/study.sqlite`` (:func:`hri_workbench.study.finished_runs`).
+    grid : str or Grid
+    verbose : bool
+        Print what was read (the notebook's output says whether it fitted).
+    """
+    from ..study import finished_runs  # local: the engine loads only when asked
+
+    store, done, note = finished_runs(grid, profile_name, store)
+    if verbose:
+        print(note)
+    out = []
+    for spec, record in done:
+        arrays, metrics, info = store.arrays(spec.key), record["metrics"], record["info"]
+        mae = {a: float(metrics[f"mae_{a}"]) for a in ANGLES}
+        mae["mean"] = float(metrics["mae"])
+        result = FitResult(
+            method=info.get("method", "VGG-IR-FT"),
+            predictions=np.asarray(arrays["predictions"], dtype=np.float64),
+            errors=np.asarray(arrays["errors"]),
+            mae=pd.Series(mae, name="MAE"),
+            seconds=float(info.get("fit_seconds", record["seconds"] or np.nan)),
+            info={"dataset": spec.config["dataset"], "K": int(spec.config["K"]), "run": spec.seed},
+        )
+        out.append(result)
+    return out
 
 
 def table_4_2_cell(name: str, run: int, k: int, setup: Setup, image_size: int) -> FitResult:
