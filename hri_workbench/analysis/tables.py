@@ -448,19 +448,34 @@ def _median_best(runs: pd.DataFrame, problem: str, parts: dict, name: str) -> di
     return cells
 
 
-#: §6.3.2's choices, fixed while the other factor of §6.3 varies.
-_CURVE_DEFAULTS = {
-    "vgg16": {"optimizer": "adadelta", "batch_size": 128},
-    "resnet50": {"optimizer": "adam", "batch_size": 64},
-}
+#: §6.3.2's optimizers, fixed while the batch size varies (Fig. 6.2).
+_CURVE_OPTIMIZER = {"vgg16": "adadelta", "resnet50": "adam"}
+
+
+def _curve_defaults(network: str, profile_name: str | None) -> dict:
+    """§6.3.2's choices, fixed while the other factor of §6.3 varies, at a profile's sizes.
+
+    AdaDelta and Adam, and the profile's batch sizes (``hw.profile().analysis``): §6.3.2's 128
+    and 64 in ``full``, a quarter of them in the small profiles (a tenth of the images).
+    """
+    sizes = profile(profile_name).analysis
+    batch = sizes.batch_size_vgg if network == "vgg16" else sizes.batch_size_resnet
+    return {"optimizer": _CURVE_OPTIMIZER[network], "batch_size": batch}
 
 
 def loss_curves(store, factor: str, profile: str | None = None) -> pd.DataFrame:
     """The training-loss curves of §6.3 (Figs. 6.1, 6.2): runs without early stopping.
 
+    Fig. 6.1 keeps the runs at the profile's batch size of each network, Fig. 6.2 those with
+    its optimizer (§6.3.2: AdaDelta and 128 for VGG-16, Adam and 64 for ResNet-50; the small
+    profiles' batches are a quarter, :class:`~.sizes.AnalysisSizes`).
+
     Parameters
     ----------
     factor : {"optimizer", "batch_size"}
+    profile : str, optional
+        Only the runs of this profile, and its batch sizes (default: every run, the active
+        profile's batch sizes).
 
     Returns
     -------
@@ -477,7 +492,7 @@ def loss_curves(store, factor: str, profile: str | None = None) -> pd.DataFrame:
     rows = []
     for _, r in runs.iterrows():
         network = _value(r, "network")
-        if _value(r, other) != _CURVE_DEFAULTS[network][other]:
+        if _value(r, other) != _curve_defaults(network, profile)[other]:
             continue  # Fig. 6.1 at §6.3.2's batch sizes, Fig. 6.2 with §6.3.1's optimizers
         arrays = store.arrays(r["key"])
         curves = zip(arrays["train_loss"], arrays["val_loss"], strict=True)

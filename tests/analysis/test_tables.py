@@ -101,3 +101,18 @@ def test_the_tables_are_registered_for_study_table(hand_made_store):
     frame = build(_bn_store(hand_made_store))  # the active profile (ci) is the store's
     assert ("biwi", "BN") in frame.index
     assert {"table_6_10", "table_6_13", "fig_6_4"} <= set(hw.study.registry.registered_tables())
+
+
+def test_the_loss_curves_keep_the_profiles_batch_size_and_optimizer(hand_made_store):
+    store = hand_made_store()
+    batch = hw.profile("ci").analysis.batch_size_vgg  # 32: a quarter of §6.3.2's 128
+    curve = {"problem": "fld", "network": "vgg16", "early_stopping": False, "profile": "ci"}
+    runs = [("adadelta", batch), ("adam", batch), ("adam", 128), ("adadelta", 8), ("adam", 8)]
+    for optimizer, batch_size in runs:
+        store.add({**curve, "optimizer": optimizer, "batch_size": batch_size}, 0, np.ones(4))
+    fig_6_1 = tables.loss_curves(store, "optimizer", "ci")
+    assert sorted(set(fig_6_1["optimizer"])) == ["adadelta", "adam"]  # at the profile's batch
+    assert len(fig_6_1) == 2 * 5  # five epochs each; adam at 128 and 8 are left out
+    fig_6_2 = tables.loss_curves(store, "batch_size", "ci")
+    assert sorted(set(fig_6_2["batch_size"])) == [8, batch]  # AdaDelta's only
+    assert set(fig_6_2["network"]) == {"VGG-16"} and set(fig_6_2["problem"]) == {"fld"}
