@@ -494,6 +494,8 @@ def loss_curves(store, factor: str, profile: str | None = None) -> pd.DataFrame:
         network = _value(r, "network")
         if _value(r, other) != _curve_defaults(network, profile)[other]:
             continue  # Fig. 6.1 at §6.3.2's batch sizes, Fig. 6.2 with §6.3.1's optimizers
+        value = _value(r, factor)
+        value = int(value) if factor == "batch_size" else value  # a float column beside NaNs
         arrays = store.arrays(r["key"])
         curves = zip(arrays["train_loss"], arrays["val_loss"], strict=True)
         for epoch, (tl, vl) in enumerate(curves, start=1):
@@ -501,7 +503,7 @@ def loss_curves(store, factor: str, profile: str | None = None) -> pd.DataFrame:
                 {
                     "network": NETWORK_NAMES[network],
                     "problem": _value(r, "problem"),
-                    factor: _value(r, factor),
+                    factor: value,
                     "seed": r["seed"],
                     "epoch": epoch,
                     "train_loss": float(tl),

@@ -110,9 +110,11 @@ def test_the_loss_curves_keep_the_profiles_batch_size_and_optimizer(hand_made_st
     runs = [("adadelta", batch), ("adam", batch), ("adam", 128), ("adadelta", 8), ("adam", 8)]
     for optimizer, batch_size in runs:
         store.add({**curve, "optimizer": optimizer, "batch_size": batch_size}, 0, np.ones(4))
+    store.add(full_config("vgg16", "fld"), 0, np.ones(4))  # early stopping: no curve, no batch
     fig_6_1 = tables.loss_curves(store, "optimizer", "ci")
     assert sorted(set(fig_6_1["optimizer"])) == ["adadelta", "adam"]  # at the profile's batch
     assert len(fig_6_1) == 2 * 5  # five epochs each; adam at 128 and 8 are left out
     fig_6_2 = tables.loss_curves(store, "batch_size", "ci")
     assert sorted(set(fig_6_2["batch_size"])) == [8, batch]  # AdaDelta's only
+    assert all(isinstance(v, int) for v in fig_6_2["batch_size"])  # the legend's labels
     assert set(fig_6_2["network"]) == {"VGG-16"} and set(fig_6_2["problem"]) == {"fld"}
