@@ -84,10 +84,17 @@ def coverage(grid: study.Grid) -> pd.DataFrame:
         for factor in changed or list(base):
             cell.setdefault(factor, set()).add(str(config.get(factor, base[factor])))
     frame = pd.DataFrame(
-        {k: {f: ", ".join(sorted(map(str, v))) for f, v in c.items()} for k, c in rows.items()}
+        {k: {f: ", ".join(_sorted_values(v)) for f, v in c.items()} for k, c in rows.items()}
     ).T
     frame.index.names = ["network", "problem"]
     return frame.fillna("")
+
+
+def _sorted_values(values: set) -> list[str]:
+    """The values as texts, numbers in their order (batch sizes 8, 16, 32), then the others."""
+    texts = {str(v) for v in values}
+    numbers = sorted((t for t in texts if t.isdigit()), key=int)
+    return numbers + sorted(texts.difference(numbers))
 
 
 def prepare(grid: study.Grid, *, progress: bool = True) -> None:
