@@ -244,7 +244,10 @@ def deep_regression(config: dict, seed: int) -> study.RunResult:
         ``arrays``: ``test_ae``, ``test_ae_common``, ``train_se``, ``val_se``, ``test_se`` per
         sample, and the same squared errors in the common space (``*_se_common``);
         ``test_metric`` (N, K) per sample and part (:func:`~.problems.problem_metric`);
-        ``train_loss``, ``val_loss`` per epoch (standardised targets).
+        ``train_loss``, ``val_loss`` per epoch (standardised targets). ``info``: the resolved
+        backbone and training settings, the split sizes, and where the time went:
+        ``load_seconds`` (the data), ``trunk_seconds`` (the pretrained trunk and the model),
+        ``fit_seconds`` (the training), ``eval_seconds`` (the metrics), ``seconds`` (all).
     """
     start = time.perf_counter()
     config = _checked(config)
@@ -253,13 +256,16 @@ def deep_regression(config: dict, seed: int) -> study.RunResult:
     problem = load_problem(
         config["problem"], config.get("preprocessing"), sizes=sizes, image_size=reg.image_size
     )
+    loaded = time.perf_counter()
     trunk, state = pretrained_trunk(config["network"], reg, sizes.resnet_pretrain_epochs)
     backbone = dataclasses.replace(trunk, **_variant(config))  # validated against the arch
     train = _train_config(config, sizes, seed)
     model = DeepRegressor(
         backbone, train, pretrained=state, standardize=True, mirror_targets=problem.mirror_targets
     )
+    built = time.perf_counter()
     model.fit(problem.train.images, problem.train.targets, problem.val.images, problem.val.targets)
+    fitted = time.perf_counter()
     metrics, arrays = _metrics(problem, model)
     curve = model.history_.to_frame()
     arrays["train_loss"] = curve["train_loss"].to_numpy(np.float32)
@@ -272,6 +278,13 @@ def deep_regression(config: dict, seed: int) -> study.RunResult:
         "n_train": len(problem.train),
         "n_val": len(problem.val),
         "n_test": len(problem.test),
+        # where the run's time went (benchmarks/bench_study.py): the data (generated or read
+        # from the cache), the pretrained trunk (pretrained once per worker, then cached), the
+        # training (model.fit: the batches, mirroring included) and the evaluation
+        "load_seconds": loaded - start,
+        "trunk_seconds": built - loaded,
+        "fit_seconds": fitted - built,
+        "eval_seconds": time.perf_counter() - fitted,
         "seconds": time.perf_counter() - start,
     }
     return study.RunResult(metrics=metrics, arrays=arrays, info=info)

@@ -34,7 +34,7 @@ def tiny_runs(monkeypatch, tiny_backbone):
 
 def _result(out):
     assert isinstance(out, hw.study.RunResult)
-    return {"metrics": out.metrics, "arrays": out.arrays}
+    return {"metrics": out.metrics, "arrays": out.arrays, "info": out.info}
 
 
 def test_a_tiny_run_measures_every_column_of_the_tables(tiny_runs):
@@ -46,6 +46,11 @@ def test_a_tiny_run_measures_every_column_of_the_tables(tiny_runs):
     assert np.isclose(m["mae_test_common"], m["mae_test"], rtol=1e-5)  # ε-5 is the common space
     assert a["test_metric"].shape == (len(a["test_ae"]), 5)
     assert len(a["train_loss"]) == m["epochs_trained"] <= 2
+    # where its time went, in info (not a metric): the parts add up to the whole run
+    info = out["info"]
+    parts = [info[f"{p}_seconds"] for p in ("load", "trunk", "fit", "eval")]
+    assert min(parts) >= 0 and info["fit_seconds"] > 0
+    assert sum(parts) <= info["seconds"] and not set(info) & set(m)
 
 
 def test_without_early_stopping_every_epoch_runs(tiny_runs):
