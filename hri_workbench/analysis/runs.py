@@ -221,6 +221,31 @@ def _metrics(problem: ProblemData, model: DeepRegressor) -> tuple[dict, dict]:
     return metrics, arrays
 
 
+_PHASES = ("load", "trunk", "fit", "eval")
+
+
+def _now() -> tuple[float, float]:
+    return time.perf_counter(), time.process_time()
+
+
+def _phases(clock: list[tuple[float, float]]) -> dict[str, float]:
+    """Where a run's time went (``benchmarks/bench_study.py``), wall and CPU seconds per phase.
+
+    The phases: ``load`` (the data, generated or read from the cache), ``trunk`` (the pretrained
+    trunk, pretrained on a worker's first run of a network unless cached, and the model),
+    ``fit`` (the training: the batches, mirroring included), ``eval`` (the metrics). The CPU
+    time is the process's (one thread in a study's worker): on a loaded machine it is about
+    what the phase would take on an idle core.
+    """
+    out = {}
+    for name, (w0, c0), (w1, c1) in zip(_PHASES, clock[:-1], clock[1:], strict=True):
+        out[f"{name}_seconds"] = w1 - w0
+        out[f"{name}_cpu_seconds"] = c1 - c0
+    out["seconds"] = clock[-1][0] - clock[0][0]
+    out["cpu_seconds"] = clock[-1][1] - clock[0][1]
+    return out
+
+
 @study.register("analysis.deep_regression", version=RUN_VERSION)
 def deep_regression(config: dict, seed: int) -> study.RunResult:
     """Train one configuration of chapter 6 with one seed (the study's run function).
@@ -247,25 +272,26 @@ def deep_regression(config: dict, seed: int) -> study.RunResult:
         ``train_loss``, ``val_loss`` per epoch (standardised targets). ``info``: the resolved
         backbone and training settings, the split sizes, and where the time went:
         ``load_seconds`` (the data), ``trunk_seconds`` (the pretrained trunk and the model),
-        ``fit_seconds`` (the training), ``eval_seconds`` (the metrics), ``seconds`` (all).
+        ``fit_seconds`` (the training), ``eval_seconds`` (the metrics), ``seconds`` (all), and
+        the same as CPU time (``load_cpu_seconds``, ..., ``cpu_seconds``).
     """
-    start = time.perf_counter()
+    clock = [_now()]
     config = _checked(config)
     active = profile(config.get("profile"))
     sizes, reg = active.analysis, active.regression
     problem = load_problem(
         config["problem"], config.get("preprocessing"), sizes=sizes, image_size=reg.image_size
     )
-    loaded = time.perf_counter()
+    clock.append(_now())  # the data
     trunk, state = pretrained_trunk(config["network"], reg, sizes.resnet_pretrain_epochs)
     backbone = dataclasses.replace(trunk, **_variant(config))  # validated against the arch
     train = _train_config(config, sizes, seed)
     model = DeepRegressor(
         backbone, train, pretrained=state, standardize=True, mirror_targets=problem.mirror_targets
     )
-    built = time.perf_counter()
+    clock.append(_now())  # the pretrained trunk and the model
     model.fit(problem.train.images, problem.train.targets, problem.val.images, problem.val.targets)
-    fitted = time.perf_counter()
+    clock.append(_now())  # the training
     metrics, arrays = _metrics(problem, model)
     curve = model.history_.to_frame()
     arrays["train_loss"] = curve["train_loss"].to_numpy(np.float32)
@@ -278,13 +304,6 @@ def deep_regression(config: dict, seed: int) -> study.RunResult:
         "n_train": len(problem.train),
         "n_val": len(problem.val),
         "n_test": len(problem.test),
-        # where the run's time went (benchmarks/bench_study.py): the data (generated or read
-        # from the cache), the pretrained trunk (pretrained once per worker, then cached), the
-        # training (model.fit: the batches, mirroring included) and the evaluation
-        "load_seconds": loaded - start,
-        "trunk_seconds": built - loaded,
-        "fit_seconds": fitted - built,
-        "eval_seconds": time.perf_counter() - fitted,
-        "seconds": time.perf_counter() - start,
+        **_phases([*clock, _now()]),  # the evaluation ends the run
     }
     return study.RunResult(metrics=metrics, arrays=arrays, info=info)

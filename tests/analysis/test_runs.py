@@ -48,9 +48,11 @@ def test_a_tiny_run_measures_every_column_of_the_tables(tiny_runs):
     assert len(a["train_loss"]) == m["epochs_trained"] <= 2
     # where its time went, in info (not a metric): the parts add up to the whole run
     info = out["info"]
-    parts = [info[f"{p}_seconds"] for p in ("load", "trunk", "fit", "eval")]
-    assert min(parts) >= 0 and info["fit_seconds"] > 0
-    assert sum(parts) <= info["seconds"] and not set(info) & set(m)
+    for unit in ("seconds", "cpu_seconds"):
+        parts = [info[f"{p}_{unit}"] for p in ("load", "trunk", "fit", "eval")]
+        assert min(parts) >= 0 and info[f"fit_{unit}"] > 0
+        assert sum(parts) == pytest.approx(info[unit])
+    assert not set(info) & set(m)
 
 
 def test_without_early_stopping_every_epoch_runs(tiny_runs):
