@@ -27,6 +27,7 @@ dead); a finished run is in the store and is never run again. A run that raises 
 
 from __future__ import annotations
 
+import collections
 import concurrent.futures as cf
 import ctypes
 import multiprocessing
@@ -41,6 +42,7 @@ import time
 import traceback
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from multiprocessing import connection as mp_connection
 
 import numpy as np
 import psutil
@@ -214,38 +216,175 @@ def _init_local_worker(runner_pid: int, runner_start: float) -> None:
 # -- the pools ---------------------------------------------------------------------------------
 
 
+class WorkerDied(RuntimeError):
+    """The worker process running a run died under it (a crash, ``os._exit``, a kill)."""
+
+
+def _exit_text(exitcode: int | None) -> str:
+    """A process's exit code in words: ``exit code 3``, ``killed by signal SIGKILL (9)``."""
+    if exitcode is None:
+        return "exit code unknown"
+    if exitcode >= 0:
+        return f"exit code {exitcode}"
+    try:
+        name = signal.Signals(-exitcode).name
+    except ValueError:
+        name = "signal"
+    hint = (
+        " (the kernel's out-of-memory killer sends it too)" if -exitcode == signal.SIGKILL else ""
+    )
+    return f"killed by signal {name} ({-exitcode}){hint}"
+
+
+def _local_worker(conn, runner_pid: int, runner_start: float) -> None:
+    """A local worker's loop: receive a task, send back :func:`execute`'s outcome, until None."""
+    _init_local_worker(runner_pid, runner_start)
+    while True:
+        try:
+            task = conn.recv()
+        except EOFError:  # the runner closed its end
+            return
+        if task is None:
+            return
+        outcome = execute(task)
+        try:
+            conn.send(outcome)
+        except Exception:  # e.g. a result that does not pickle: a failed run, not a dead worker
+            error = traceback.format_exc()
+            conn.send({**outcome, "status": "failed", "error": error, "arrays": {}, "info": {}})
+
+
+class _Worker:
+    """One local worker process, the pipe to it, and the run it has (``future``, ``task``)."""
+
+    def __init__(self, context, initargs: tuple) -> None:
+        self.conn, child = context.Pipe()
+        self.process = context.Process(target=_local_worker, args=(child, *initargs))
+        self.process.start()
+        child.close()
+        self.job: tuple[cf.Future, dict] | None = None
+
+    def died(self, doing: str) -> str:
+        """What happened to it, in words (once dead, its exit code is known when joined)."""
+        self.process.join(timeout=5.0)
+        code = _exit_text(self.process.exitcode)
+        return f"the worker process (pid {self.process.pid}) {doing} died: {code}"
+
+
 class _LocalPool:
-    """A process pool behind the small interface the loop needs (submit, wait, capacity)."""
+    """Local worker processes behind the small interface the loop needs (submit, wait, capacity).
+
+    Each worker has its own pipe and runs one task at a time, so a worker that dies (a crash, the
+    out-of-memory killer, ``os._exit``) is known with the run it had: that run's future gets a
+    :class:`WorkerDied` error with the exit code or signal (the loop records it as failed), a new
+    worker takes its place, and the other workers' runs go on. (A ``ProcessPoolExecutor`` would
+    fail every pending run with ``BrokenProcessPool`` and could not tell which one killed it.)
+    """
+
+    #: Workers that die before any run may start (a broken environment) stop the study after this
+    #: many deaths in a row without a result.
+    MAX_IDLE_DEATHS = 3
+
+    lost_errors = (WorkerDied,)
 
     def __init__(self, workers: int) -> None:
         self.capacity = workers
         # forkserver: fresh workers (no threads of the runner inherited, unlike fork) that start
         # fast: this module and the main module (which each worker imports again) are loaded
         # once, in the server
-        context = multiprocessing.get_context("forkserver")
+        self.context = multiprocessing.get_context("forkserver")
         main_spec = getattr(sys.modules.get("__main__"), "__spec__", None)
-        context.set_forkserver_preload([__name__, getattr(main_spec, "name", None) or "__main__"])
-        me = psutil.Process()
-        self.pool = cf.ProcessPoolExecutor(
-            workers,
-            mp_context=context,
-            initializer=_init_local_worker,
-            initargs=(me.pid, me.create_time()),
+        self.context.set_forkserver_preload(
+            [__name__, getattr(main_spec, "name", None) or "__main__"]
         )
+        me = psutil.Process()
+        self.initargs = (me.pid, me.create_time())
+        self.workers: list[_Worker] = []
+        self.queue: collections.deque[tuple[cf.Future, dict]] = collections.deque()
+        self.idle_deaths = 0
 
-    def submit(self, task: dict):
-        return self.pool.submit(execute, task)
+    def submit(self, task: dict) -> cf.Future:
+        future: cf.Future = cf.Future()
+        self.queue.append((future, task))
+        self._dispatch()
+        return future
 
-    @staticmethod
-    def wait(pending, timeout: float):
-        return cf.wait(pending, timeout=timeout, return_when=cf.FIRST_COMPLETED)[0]
+    def _dispatch(self) -> None:
+        """Give queued tasks to idle workers, starting workers up to the capacity."""
+        while self.queue:
+            worker = next((w for w in self.workers if w.job is None), None)
+            if worker is None:
+                if len(self.workers) >= self.capacity:
+                    return
+                worker = _Worker(self.context, self.initargs)
+                self.workers.append(worker)
+            future, task = self.queue.popleft()
+            try:
+                worker.conn.send(task)
+            except OSError:  # it died idle: the task goes back to the queue
+                self.queue.appendleft((future, task))
+                self._bury(worker)
+                continue
+            future.set_running_or_notify_cancel()
+            worker.job = (future, task)
+
+    def _bury(self, worker: _Worker) -> None:
+        """A worker died: fail its run (if it had one), forget it; stop if workers keep dying."""
+        text = worker.died("running this run" if worker.job is not None else "waiting for a run")
+        worker.conn.close()
+        self.workers.remove(worker)
+        if worker.job is not None:
+            worker.job[0].set_exception(WorkerDied(text))
+            return
+        self.idle_deaths += 1
+        if self.idle_deaths >= self.MAX_IDLE_DEATHS:
+            raise RuntimeError(f"{self.idle_deaths} workers in a row died before a run: {text}")
+
+    def wait(self, pending, timeout: float) -> set:
+        """Collect what the workers sent back (or wait up to ``timeout`` s); the futures done."""
+        done = {f for f in pending if f.done()}
+        if not done:
+            waiting = {w.conn: w for w in self.workers if w.job is not None}
+            waiting |= {w.process.sentinel: w for w in self.workers}
+            for ready in mp_connection.wait(list(waiting), timeout=timeout):
+                worker = waiting[ready]
+                if worker not in self.workers:
+                    continue  # both its pipe and its sentinel were ready: handled
+                if ready is worker.conn:
+                    try:
+                        outcome = worker.conn.recv()
+                    except (EOFError, OSError):  # it died before sending anything
+                        self._bury(worker)
+                        continue
+                    worker.job[0].set_result(outcome)
+                    worker.job = None
+                    self.idle_deaths = 0
+                elif worker.job is None or not worker.conn.poll():
+                    self._bury(worker)
+                # else: it sent its result, then died: the result is read on the next wait
+            done = {f for f in pending if f.done()}
+        self._dispatch()
+        return done
 
     def close(self, abort: bool = False) -> None:
-        if abort:
-            # ProcessPoolExecutor has no public way to stop running calls before Python 3.14
-            for proc in list((self.pool._processes or {}).values()):
-                proc.kill()
-        self.pool.shutdown(wait=True, cancel_futures=True)
+        for worker in self.workers:
+            if abort:
+                worker.process.kill()
+            else:
+                try:
+                    worker.conn.send(None)
+                except OSError:
+                    pass
+        for worker in self.workers:
+            worker.process.join(timeout=None if abort else 10.0)
+            if worker.process.is_alive():
+                worker.process.kill()
+                worker.process.join()
+            worker.conn.close()
+        self.workers.clear()
+        for future, _task in self.queue:
+            future.cancel()
+        self.queue.clear()
 
 
 class _DaskPool:
@@ -253,17 +392,25 @@ class _DaskPool:
 
     def __init__(self, address: str | None, workers: int | None) -> None:
         # dask.distributed loads only when a study uses it: it is heavy, and the default is local
-        from dask.distributed import Client, LocalCluster
+        import dask
+        from dask.distributed import Client, KilledWorker, LocalCluster
+
+        # a task whose worker died is rescheduled by Dask, up to
+        # distributed.scheduler.allowed-failures times (3), then fails with KilledWorker
+        self.lost_errors = (KilledWorker,)
 
         self.cluster = None
         if address is None:
-            self.cluster = LocalCluster(
-                n_workers=workers or n_cores(),
-                threads_per_worker=1,
-                processes=True,
-                host="127.0.0.1",
-                dashboard_address=None,
-            )
+            # one task at a time on each single-threaded worker (Dask sends 1.1 × the threads by
+            # default): when a worker dies, only the run it was running is held against it
+            with dask.config.set({"distributed.scheduler.worker-saturation": 1.0}):
+                self.cluster = LocalCluster(
+                    n_workers=workers or n_cores(),
+                    threads_per_worker=1,
+                    processes=True,
+                    host="127.0.0.1",
+                    dashboard_address=None,
+                )
             address = self.cluster.scheduler_address
         self.client = Client(address)
         self.capacity = workers or max(1, sum(self.client.nthreads().values()))
@@ -382,6 +529,20 @@ def run(
     return summary
 
 
+def _lost(exc: BaseException, run_profile: str) -> dict:
+    """The outcome of a run whose worker died (no result: the error says how it died)."""
+    now = time.time()
+    error = f"{type(exc).__name__}: {exc}\n"
+    return {
+        "status": "failed",
+        "error": error,
+        "profile": run_profile,
+        "versions": {},
+        "started": None,
+        "finished": now,
+    }
+
+
 def _loop(pool, store, owner, todo, target, run_profile, retry_failed, bar, summary) -> None:
     """Claim, submit, record, until nothing is left that this runner may run."""
     remaining = list(todo)
@@ -403,7 +564,10 @@ def _loop(pool, store, owner, todo, target, run_profile, retry_failed, bar, summ
             break
         for fut in pool.wait(pending, _WAIT_SECONDS):
             spec = pending.pop(fut)
-            outcome = fut.result()
+            try:
+                outcome = fut.result()
+            except pool.lost_errors as exc:  # its worker died under it: a failed run
+                outcome = _lost(exc, run_profile)
             store.record(spec, outcome, owner)
             summary.ran += 1
             summary.failed += outcome["status"] == "failed"

@@ -9,6 +9,7 @@ from dask.distributed import LocalCluster
 
 from hri_workbench import study
 from hri_workbench.study import Grid, load_grid
+from hri_workbench.study.runner import _exit_text
 from hri_workbench.study.runs import demo_log
 
 from .conftest import noise_grid_text, start_runner
@@ -151,3 +152,68 @@ def test_ctrl_c_stops_the_runner_and_releases_its_claims(write_grid, tmp_path):
     store = study.Store(store_path)
     assert store.conn.execute("SELECT count(*) FROM claims").fetchone()[0] == 0
     assert len(store.results(grid="int")) < 6
+
+
+def test_a_worker_that_dies_fails_its_run_only_and_the_study_goes_on(crashy, tmp_path):
+    # seed 1 of each configuration ends its worker: os._exit(3), and SIGKILL (as the kernel's
+    # out-of-memory killer would); the other runs finish on the other worker and on new ones
+    path = crashy("crashy", ["exit", "sigkill"], seeds=4)
+    store_path = tmp_path / "s.sqlite"
+    keys = [r.key for r in load_grid(path).runs]
+    proc = start_runner(path, store_path, "--workers", "2", path=tmp_path)
+    out, err = proc.communicate(timeout=300)
+    assert proc.returncode == 1, err  # some runs failed
+    assert "ran 8 run(s)" in out and "2 failed" in out
+    store = study.Store(store_path)
+    stored = store.statuses(keys)
+    assert set(stored) == set(keys)
+    done = store.results(grid="crashy")
+    assert sorted(zip(done["how"], done["seed"], strict=True)) == [
+        (h, s) for h in ("exit", "sigkill") for s in (0, 2, 3)
+    ]
+    failed = store.failed(grid="crashy")
+    assert list(failed["seed"]) == [1, 1]
+    errors = {row.config["how"]: row.error for row in failed.itertuples()}
+    assert "WorkerDied" in errors["exit"] and "died: exit code 3" in errors["exit"]
+    assert "killed by signal SIGKILL (9)" in errors["sigkill"]
+    starts = Counter(tag for event, tag in demo_log(tmp_path / "log.txt") if event == "start")
+    assert set(starts.values()) == {1}  # no run ran twice: the dead worker took only its own run
+
+    # a second runner does not retry the dead runs (as for a run that raised) ...
+    again = start_runner(path, store_path, path=tmp_path)
+    out, err = again.communicate(timeout=300)
+    assert again.returncode == 0, err
+    assert "nothing left to do (8/8 stored)" in out
+    # ... unless asked; a run that kills its worker every time is failed again, not retried
+    retried = start_runner(path, store_path, "--retry-failed", path=tmp_path)
+    out, err = retried.communicate(timeout=300)
+    assert retried.returncode == 1, err
+    assert "ran 2 run(s)" in out and "2 failed" in out
+    starts = Counter(tag for event, tag in demo_log(tmp_path / "log.txt") if event == "start")
+    assert starts == {f"{h}/{s}": 1 + (s == 1) for h in ("exit", "sigkill") for s in range(4)}
+
+
+def test_a_run_whose_dask_worker_dies_is_recorded_as_failed_with_dask_s_message(crashy, tmp_path):
+    # Dask reschedules a task whose worker died, then gives up with KilledWorker; here at once
+    path = crashy("crashy", ["exit"], seeds=3)
+    store_path = tmp_path / "s.sqlite"
+    env = {"DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES": "0"}
+    args = ("--scheduler", "dask-local", "--workers", "2")
+    proc = start_runner(path, store_path, *args, path=tmp_path, env=env)
+    try:
+        out, err = proc.communicate(timeout=300)
+    finally:
+        proc.kill()
+    assert proc.returncode == 1, err
+    assert "ran 3 run(s)" in out and "1 failed" in out
+    store = study.Store(store_path)
+    assert sorted(store.results(grid="crashy")["seed"]) == [0, 2]
+    (error,) = store.failed(grid="crashy")["error"]
+    assert "KilledWorker" in error and "died" in error
+
+
+def test_exit_codes_are_said_in_words():
+    assert _exit_text(3) == "exit code 3"
+    assert _exit_text(-11).startswith("killed by signal SIGSEGV (11)")
+    assert "out-of-memory" in _exit_text(-9)
+    assert _exit_text(None) == "exit code unknown"
