@@ -48,7 +48,7 @@ def _duration(seconds: float | None) -> str:
 
 def _run(args: argparse.Namespace) -> int:
     from .grid import GridError, load_grid  # local: see the note at the top
-    from .runner import run
+    from .runner import WorkersLost, run
     from .store import Store, StoreError
 
     try:
@@ -62,8 +62,8 @@ def _run(args: argparse.Namespace) -> int:
             retry_failed=args.retry_failed,
             allow_changed=args.allow_changed,
         )
-    except (GridError, FileNotFoundError, StoreError, ValueError) as exc:
-        return _fail(exc)
+    except (GridError, FileNotFoundError, StoreError, ValueError, WorkersLost) as exc:
+        return _fail(exc)  # WorkersLost: the claims are released, a rerun goes on
     except KeyboardInterrupt:
         print("hri-workbench study: interrupted; claims released, rerun to go on", file=sys.stderr)
         return 130

@@ -8,12 +8,13 @@ claim in one transaction; a progress bar shows done / total and the ETA. Workers
 
 Where the runs go (``scheduler``):
 
-- ``None`` (default): a local :class:`concurrent.futures.ProcessPoolExecutor` of ``workers``
-  processes (default: the cores), started by a ``forkserver`` and each with one thread for torch and
-  the BLAS. It measured as fast as a ``dask.distributed.LocalCluster`` on the same CPU-bound
-  runs (``benchmarks/bench_study.py``) and starts in a fraction of its time, with fewer moving
-  parts. The workers end with the runner (a watchdog thread in each), so a killed runner leaves
-  no run going on behind its back.
+- ``None`` (default): ``workers`` local processes (default: the cores), started by a
+  ``forkserver``, each with one thread for torch and the BLAS, one pipe and one run at a time.
+  The ``concurrent.futures.ProcessPoolExecutor`` it replaced measured as fast as a
+  ``dask.distributed.LocalCluster`` on the same CPU-bound runs (``benchmarks/bench_study.py``)
+  and started in a fraction of its time; it was replaced because it could not survive a worker
+  that dies (below). The workers end with the runner (a watchdog thread in each), so a killed
+  runner leaves no run going on behind its back.
 - ``"dask-local"``: a ``LocalCluster`` (one single-threaded worker process per core, scheduler on
   127.0.0.1), for comparison.
 - ``"tcp://HOST:PORT"``: an existing Dask cluster (``dask scheduler`` / ``dask worker``, or
@@ -23,6 +24,16 @@ A run in flight when the runner dies is run again by the next runner (its claim'
 dead); a finished run is in the store and is never run again. A run that raises is recorded as
 ``failed`` with its traceback and the others go on; failed runs are retried only with
 ``retry_failed=True``. Ctrl-C stops the workers and releases the claims.
+
+A worker process that dies under a run (a segfault, the out-of-memory killer, ``os._exit``) does
+not stop the study either: locally, that run alone is recorded as ``failed`` (``WorkerDied``: the
+worker's pid and its exit code or signal), a new worker takes the dead one's place and the other
+runs go on; it is not run again unless ``retry_failed``, so a run that kills its worker every
+time costs one worker each time it is asked for. On Dask, the scheduler runs a task whose worker
+died again on another worker, up to ``distributed.scheduler.allowed-failures`` times (3), then
+gives up with ``KilledWorker``, which is recorded the same way with Dask's message; the runner
+gives Dask no more runs than it has threads, so that a death counts against the run it killed
+only, not against runs queued on the same worker.
 """
 
 from __future__ import annotations
@@ -56,10 +67,11 @@ from .grid import Grid, RunSpec, canonical_json
 from .registry import RunResult, load_run, lookup_run
 from .store import Owner, Store
 
-__all__ = ["Status", "Summary", "execute", "run", "status"]
+__all__ = ["Status", "Summary", "WorkerDied", "WorkersLost", "execute", "run", "status"]
 
 _RENEW_SECONDS = 60.0
 _WAIT_SECONDS = 5.0
+_NO_WORKERS_SECONDS = 120.0
 
 
 @dataclass
@@ -220,6 +232,10 @@ class WorkerDied(RuntimeError):
     """The worker process running a run died under it (a crash, ``os._exit``, a kill)."""
 
 
+class WorkersLost(RuntimeError):
+    """No worker can run: they keep dying before any run, or a local cluster has none left."""
+
+
 def _exit_text(exitcode: int | None) -> str:
     """A process's exit code in words: ``exit code 3``, ``killed by signal SIGKILL (9)``."""
     if exitcode is None:
@@ -286,6 +302,8 @@ class _LocalPool:
     MAX_IDLE_DEATHS = 3
 
     lost_errors = (WorkerDied,)
+    #: Runs submitted per worker: the next run waits in the runner, for an idle worker at once.
+    ahead = 2
 
     def __init__(self, workers: int) -> None:
         self.capacity = workers
@@ -302,6 +320,10 @@ class _LocalPool:
         self.workers: list[_Worker] = []
         self.queue: collections.deque[tuple[cf.Future, dict]] = collections.deque()
         self.idle_deaths = 0
+
+    @staticmethod
+    def result(future: cf.Future):
+        return future.result()
 
     def submit(self, task: dict) -> cf.Future:
         future: cf.Future = cf.Future()
@@ -338,7 +360,9 @@ class _LocalPool:
             return
         self.idle_deaths += 1
         if self.idle_deaths >= self.MAX_IDLE_DEATHS:
-            raise RuntimeError(f"{self.idle_deaths} workers in a row died before a run: {text}")
+            raise WorkersLost(
+                f"{self.idle_deaths} workers in a row died before a run ({text}); stopped"
+            )
 
     def wait(self, pending, timeout: float) -> set:
         """Collect what the workers sent back (or wait up to ``timeout`` s); the futures done."""
@@ -392,25 +416,25 @@ class _DaskPool:
 
     def __init__(self, address: str | None, workers: int | None) -> None:
         # dask.distributed loads only when a study uses it: it is heavy, and the default is local
-        import dask
         from dask.distributed import Client, KilledWorker, LocalCluster
 
         # a task whose worker died is rescheduled by Dask, up to
         # distributed.scheduler.allowed-failures times (3), then fails with KilledWorker
         self.lost_errors = (KilledWorker,)
+        # no more tasks than threads: the scheduler would queue the others on the workers, and a
+        # worker's death counts against every task on it, not only the one it was running
+        self.ahead = 1
 
         self.cluster = None
+        self.no_workers_since: float | None = None
         if address is None:
-            # one task at a time on each single-threaded worker (Dask sends 1.1 × the threads by
-            # default): when a worker dies, only the run it was running is held against it
-            with dask.config.set({"distributed.scheduler.worker-saturation": 1.0}):
-                self.cluster = LocalCluster(
-                    n_workers=workers or n_cores(),
-                    threads_per_worker=1,
-                    processes=True,
-                    host="127.0.0.1",
-                    dashboard_address=None,
-                )
+            self.cluster = LocalCluster(
+                n_workers=workers or n_cores(),
+                threads_per_worker=1,
+                processes=True,
+                host="127.0.0.1",
+                dashboard_address=None,
+            )
             address = self.cluster.scheduler_address
         self.client = Client(address)
         self.capacity = workers or max(1, sum(self.client.nthreads().values()))
@@ -418,14 +442,41 @@ class _DaskPool:
     def submit(self, task: dict):
         return self.client.submit(execute, task, pure=False)
 
-    @staticmethod
-    def wait(pending, timeout: float):
+    def wait(self, pending, timeout: float):
         from dask.distributed import wait  # loaded with the client above
 
         try:
             return wait(list(pending), timeout=timeout, return_when="FIRST_COMPLETED").done
         except TimeoutError:
+            if self.cluster is not None:
+                self._check_workers()
             return set()
+
+    def result(self, future):
+        """The future's outcome; a result lost with its worker is computed again (waited for)."""
+        while True:
+            try:
+                return future.result(timeout=_WAIT_SECONDS)
+            except TimeoutError:
+                if self.cluster is not None:
+                    self._check_workers()
+
+    def _check_workers(self) -> None:
+        """Stop when the local cluster has had no worker for a while (it would wait forever).
+
+        Its nannies restart a worker that died, but a worker that does not start in time (seen
+        on a loaded machine after worker deaths) leaves none. A cluster at an address may
+        lack workers for a while (jobs queued): it is waited for.
+        """
+        if self.client.nthreads():
+            self.no_workers_since = None
+        elif self.no_workers_since is None:
+            self.no_workers_since = time.monotonic()
+        elif time.monotonic() - self.no_workers_since > _NO_WORKERS_SECONDS:
+            raise WorkersLost(
+                f"the local Dask cluster has had no worker for {_NO_WORKERS_SECONDS:.0f} s "
+                "(its workers died and were not restarted); stopped, rerun to go on"
+            )
 
     def close(self, abort: bool = False) -> None:
         self.client.close()
@@ -549,7 +600,7 @@ def _loop(pool, store, owner, todo, target, run_profile, retry_failed, bar, summ
     pending: dict = {}
     last_renew = time.monotonic()
     while remaining or pending:
-        free = pool.capacity * 2 - len(pending)
+        free = pool.capacity * pool.ahead - len(pending)
         if remaining and free > 0:
             claimed, skipped = store.claim(remaining, owner, free, retry_failed=retry_failed)
             gone = skipped | {s.key for s in claimed}
@@ -565,7 +616,7 @@ def _loop(pool, store, owner, todo, target, run_profile, retry_failed, bar, summ
         for fut in pool.wait(pending, _WAIT_SECONDS):
             spec = pending.pop(fut)
             try:
-                outcome = fut.result()
+                outcome = pool.result(fut)
             except pool.lost_errors as exc:  # its worker died under it: a failed run
                 outcome = _lost(exc, run_profile)
             store.record(spec, outcome, owner)
