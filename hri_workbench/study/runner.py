@@ -29,11 +29,16 @@ A worker process that dies under a run (a segfault, the out-of-memory killer, ``
 not stop the study either: locally, that run alone is recorded as ``failed`` (``WorkerDied``: the
 worker's pid and its exit code or signal), a new worker takes the dead one's place and the other
 runs go on; it is not run again unless ``retry_failed``, so a run that kills its worker every
-time costs one worker each time it is asked for. On Dask, the scheduler runs a task whose worker
-died again on another worker, up to ``distributed.scheduler.allowed-failures`` times (3), then
-gives up with ``KilledWorker``, which is recorded the same way with Dask's message; the runner
-gives Dask no more runs than it has threads, so that a death counts against the run it killed
-only, not against runs queued on the same worker.
+time costs one worker each time it is asked for. On a Dask cluster at an address, the scheduler
+runs a task whose worker died again on another worker, up to its
+``distributed.scheduler.allowed-failures`` (3 by default), then gives up with ``KilledWorker``,
+recorded the same way with Dask's message; the runner gives Dask no more runs than it has
+threads, so that a death counts against the run it killed, but a retry lands on a busy worker,
+and when it kills that one too, the run that worker had is counted as well (after enough deaths
+it fails with ``KilledWorker`` though it did nothing wrong; ``retry_failed`` runs it again).
+``dask-local`` starts its scheduler with ``allowed-failures`` 0, as the local pool: no retry. A
+local cluster left without any worker for 2 min (its nannies did not manage to restart them, as
+seen on a loaded machine) stops the study with :class:`WorkersLost`.
 """
 
 from __future__ import annotations
@@ -416,6 +421,7 @@ class _DaskPool:
 
     def __init__(self, address: str | None, workers: int | None) -> None:
         # dask.distributed loads only when a study uses it: it is heavy, and the default is local
+        import dask
         from dask.distributed import Client, KilledWorker, LocalCluster
 
         # a task whose worker died is rescheduled by Dask, up to
@@ -428,13 +434,16 @@ class _DaskPool:
         self.cluster = None
         self.no_workers_since: float | None = None
         if address is None:
-            self.cluster = LocalCluster(
-                n_workers=workers or n_cores(),
-                threads_per_worker=1,
-                processes=True,
-                host="127.0.0.1",
-                dashboard_address=None,
-            )
+            # no retry of a task whose worker died (as the local pool): Dask's retry lands on a
+            # busy worker, whose next death would count against the run it was running too
+            with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
+                self.cluster = LocalCluster(
+                    n_workers=workers or n_cores(),
+                    threads_per_worker=1,
+                    processes=True,
+                    host="127.0.0.1",
+                    dashboard_address=None,
+                )
             address = self.cluster.scheduler_address
         self.client = Client(address)
         self.capacity = workers or max(1, sum(self.client.nthreads().values()))

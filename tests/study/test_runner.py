@@ -194,12 +194,11 @@ def test_a_worker_that_dies_fails_its_run_only_and_the_study_goes_on(crashy, tmp
 
 
 def test_a_run_whose_dask_worker_dies_is_recorded_as_failed_with_dask_s_message(crashy, tmp_path):
-    # Dask reschedules a task whose worker died, then gives up with KilledWorker; here at once
+    # Dask gives up on a task whose worker died with KilledWorker (dask-local: without retries)
     path = crashy("crashy", ["exit"], seeds=3)
     store_path = tmp_path / "s.sqlite"
-    env = {"DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES": "0"}
     args = ("--scheduler", "dask-local", "--workers", "2")
-    proc = start_runner(path, store_path, *args, path=tmp_path, env=env)
+    proc = start_runner(path, store_path, *args, path=tmp_path)
     try:
         out, err = proc.communicate(timeout=300)
     finally:
@@ -209,7 +208,7 @@ def test_a_run_whose_dask_worker_dies_is_recorded_as_failed_with_dask_s_message(
     store = study.Store(store_path)
     assert sorted(store.results(grid="crashy")["seed"]) == [0, 2]
     (error,) = store.failed(grid="crashy")["error"]
-    assert "KilledWorker" in error and "died" in error
+    assert "KilledWorker" in error and "on 1 different workers" in error  # no retry
 
 
 def test_exit_codes_are_said_in_words():
