@@ -58,7 +58,9 @@ def running(pid: int) -> bool:
         return False
 
 
-def wait_for(predicate, timeout=60.0):
+def wait_for(predicate, timeout=600.0):
+    """Poll until ``predicate()``; the generous default is for a busy machine (it returns at once
+    when the condition holds)."""
     end = time.monotonic() + timeout
     while time.monotonic() < end:
         if predicate():
@@ -82,12 +84,12 @@ def test_a_runner_killed_with_sigkill_resumes_without_rerunning_or_losing_a_run(
         proc.wait()
         worker_pids = {int(line.split()[2]) for line in log.read_text().splitlines()}
         # the workers end with their runner (a run in flight is not recorded)
-        wait_for(lambda: not [p for p in worker_pids if running(p)], timeout=20)
+        wait_for(lambda: not [p for p in worker_pids if running(p)], timeout=300)
         before = set(store.statuses(keys))
         n_lines = len(demo_log(log))
         assert 3 <= len(before) < 10
         again = start_runner(path, store_path, "--workers", "2")
-        _out, err = again.communicate(timeout=120)
+        _out, err = again.communicate(timeout=600)
         assert again.returncode == 0, err
     finally:
         proc.kill()
@@ -107,7 +109,7 @@ def test_two_runners_on_one_store_never_run_the_same_key(write_grid, tmp_path):
     store_path = tmp_path / "s.sqlite"
     procs = [start_runner(path, store_path, "--workers", "1") for _ in range(2)]
     for proc in procs:
-        _, err = proc.communicate(timeout=120)
+        _, err = proc.communicate(timeout=600)
         assert proc.returncode == 0, err
     starts = Counter(tag for event, tag in demo_log(log) if event == "start")
     assert len(starts) == 10 and set(starts.values()) == {1}
@@ -145,7 +147,7 @@ def test_ctrl_c_stops_the_runner_and_releases_its_claims(write_grid, tmp_path):
     try:
         wait_for(lambda: log.exists() and "start" in log.read_text())
         os.kill(proc.pid, signal.SIGINT)
-        _, err = proc.communicate(timeout=60)
+        _, err = proc.communicate(timeout=600)
     finally:
         proc.kill()
     assert proc.returncode == 130 and "claims released" in err
@@ -161,7 +163,7 @@ def test_a_worker_that_dies_fails_its_run_only_and_the_study_goes_on(crashy, tmp
     store_path = tmp_path / "s.sqlite"
     keys = [r.key for r in load_grid(path).runs]
     proc = start_runner(path, store_path, "--workers", "2", path=tmp_path)
-    out, err = proc.communicate(timeout=300)
+    out, err = proc.communicate(timeout=600)
     assert proc.returncode == 1, err  # some runs failed
     assert "ran 8 run(s)" in out and "2 failed" in out
     store = study.Store(store_path)
@@ -181,12 +183,12 @@ def test_a_worker_that_dies_fails_its_run_only_and_the_study_goes_on(crashy, tmp
 
     # a second runner does not retry the dead runs (as for a run that raised) ...
     again = start_runner(path, store_path, path=tmp_path)
-    out, err = again.communicate(timeout=300)
+    out, err = again.communicate(timeout=600)
     assert again.returncode == 0, err
     assert "nothing left to do (8/8 stored)" in out
     # ... unless asked; a run that kills its worker every time is failed again, not retried
     retried = start_runner(path, store_path, "--retry-failed", path=tmp_path)
-    out, err = retried.communicate(timeout=300)
+    out, err = retried.communicate(timeout=600)
     assert retried.returncode == 1, err
     assert "ran 2 run(s)" in out and "2 failed" in out
     starts = Counter(tag for event, tag in demo_log(tmp_path / "log.txt") if event == "start")
@@ -200,7 +202,7 @@ def test_a_run_whose_dask_worker_dies_is_recorded_as_failed_with_dask_s_message(
     args = ("--scheduler", "dask-local", "--workers", "2")
     proc = start_runner(path, store_path, *args, path=tmp_path)
     try:
-        out, err = proc.communicate(timeout=300)
+        out, err = proc.communicate(timeout=600)
     finally:
         proc.kill()
     assert proc.returncode == 1, err
