@@ -9,7 +9,17 @@ Importing the package is cheap: the subpackages (``stats``, ``reports``, ``widge
 
 from __future__ import annotations
 
+import os
 from typing import TYPE_CHECKING
+
+# torch's OpenMP threads sleep while they wait instead of spinning, unless the user chose
+# otherwise. It is read once, when torch's OpenMP runtime starts, so it is set before anything
+# of the package can import torch (the runner's kernels and worker processes inherit it).
+# Measured on 2 cores, a small ConvNet's training steps with 2 threads
+# (benchmarks/bench_threads.py): idle, 18.1 steps/s with the runtime's default, 17.8 sleeping;
+# beside other work (load 5), 2.2 default and 3.7 sleeping, the spinning threads burning twice
+# the CPU per step.
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
 from ._lazy import lazy_getattr
 from .profiles import Profile, profile, seed_everything

@@ -117,3 +117,17 @@ def test_seed_everything_uses_the_machines_cores(monkeypatch):
 def test_bad_seeds_are_refused(seed, error):
     with pytest.raises(error, match="seed"):
         hw.seed_everything(seed)
+
+
+def test_importing_the_package_lets_openmp_threads_sleep_unless_the_user_chose():
+    import os
+    import subprocess
+    import sys
+
+    code = "import os, hri_workbench; print(os.environ['OMP_WAIT_POLICY'])"
+    env = {k: v for k, v in os.environ.items() if k != "OMP_WAIT_POLICY"}
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
+    assert out.stdout.strip() == "PASSIVE", out.stderr
+    env["OMP_WAIT_POLICY"] = "ACTIVE"
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
+    assert out.stdout.strip() == "ACTIVE", out.stderr
