@@ -20,6 +20,10 @@
 ``hri-workbench study run GRID | status GRID | table NAME``
     The study engine (:mod:`hri_workbench.study.cli`): run a grid of (configuration, seed) runs
     into a SQLite store, locally or on a Dask cluster, resumable; its status; its tables.
+``hri-workbench data list | info NAME | add NAME PATH | fetch NAME | verify NAME | remove NAME``
+    The thesis's real data sets (:mod:`hri_workbench.data.cli`): their manifests, registering a
+    local archive (checksum verified before anything is unpacked), downloading where a manifest
+    has a public URL, re-hashing, unregistering. Registered data live under ``$HRI_DATA``.
 """
 
 from __future__ import annotations
@@ -31,6 +35,7 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
+from .data.cli import add_data_parser
 from .exercises.notebooks import write_solutions
 from .notebooks import (
     NotebookError,
@@ -199,6 +204,7 @@ def _parser() -> argparse.ArgumentParser:
 
     _add_exercises_parser(sub)
     add_study_parser(sub)
+    add_data_parser(sub)
     return parser
 
 
