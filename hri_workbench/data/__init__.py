@@ -17,4 +17,4 @@ from __future__ import annotations
 
 from .._lazy import lazy_getattr
 
-__getattr__ = lazy_getattr(__name__, {})
+__getattr__ = lazy_getattr(__name__, {"choose": "choice"})

@@ -397,3 +397,22 @@ def test_fetch_without_url(tmp_path):
     reg = Registry(tmp_path / "reg", _manifest(tmp_path / "m").parent)
     with pytest.raises(ValueError, match="has a public URL"):
         reg.fetch("toy")
+
+
+def test_choose(tmp_path, toy_zip, monkeypatch):
+    from hri_workbench.data import choose
+
+    reg = Registry(tmp_path / "reg", _manifest(tmp_path / "m", sha256=_sha(toy_zip)).parent)
+    monkeypatch.delenv("HRI_DATASET_TOY", raising=False)
+    assert not choose("toy", registry=reg).real
+    assert "synthetic analogue of A toy data set" in str(choose("toy", registry=reg))
+    with pytest.raises(ValueError, match="neither 'synthetic' nor 'toy'"):
+        choose("toy", "biwi", registry=reg)
+    monkeypatch.setenv("HRI_DATASET_TOY", "toy")
+    with pytest.raises(NotRegisteredError, match=r"\$HRI_DATASET_TOY"):
+        choose("toy", registry=reg)
+    reg.add("toy", toy_zip)
+    chosen = choose("toy", registry=reg)
+    assert chosen.real and chosen.load() == sorted(PAYLOAD)
+    assert chosen.metrics()["files"] == {"toy.zip": _sha(toy_zip)}
+    assert not choose("toy", "synthetic", registry=reg).real  # the notebook's DATASET wins
