@@ -24,7 +24,9 @@ Blank lines are ignored. Each frame becomes one row of
 - ``images``: a square face crop around the head centre projected into the RGB image
   (p = K (R c + t)), of side fₓ · ``head_mm`` / z pixels (a ``head_mm``-wide head at depth z;
   200 mm by default, the workbench's choice: the thesis does not say how its crops were cut),
-  resized to ``image_size``. ``bbox`` is the crop's own box in crop pixels.
+  times ``window`` (> 1 keeps context around the head, as the larger windows of chapter 6's
+  pre-processing need), resized to ``image_size``. ``bbox`` is the head's box in the crop:
+  the whole crop for ``window = 1``, its central 1 / ``window`` otherwise.
 - ``landmarks``: NaN and ``visible`` False (Biwi has no 2-D landmarks).
 - ``identity``: the sequence number (01 … 24; a few people were recorded twice, and Biwi's files
   do not say which sequences are the same person).
@@ -109,6 +111,7 @@ def load(
     root,
     image_size: int = 64,
     head_mm: float = 200.0,
+    window: float = 1.0,
     signs=(1.0, 1.0, 1.0),
     sequences=None,
     limit: int | None = None,
@@ -123,7 +126,9 @@ def load(
     image_size : int
         Side of the square face crops.
     head_mm : float
-        Width in mm of the square cut around the head centre.
+        Width in mm of the head's square around its centre.
+    window : float
+        Side of the crop in head widths (≥ 1).
     signs : sequence of 3 floats
         Multipliers of (pitch, yaw, roll) onto the workbench's convention.
     sequences : iterable of int, optional
@@ -138,6 +143,8 @@ def load(
     """
     from .faces.dataset import HeadPoseData
 
+    if not window >= 1:
+        raise ValueError(f"window must be at least 1 (head widths), got {window}")
     _, folders = _sequences(root)
     if sequences is not None:
         wanted = {int(s) for s in sequences}
@@ -165,16 +172,18 @@ def load(
         if not p[2] > 0:
             raise DataFormatError(f"{pose_file}: the head centre is not in front of the camera")
         u, v = p[:2] / p[2]
-        half = k[0, 0] * head_mm / p[2] / 2
+        half = k[0, 0] * head_mm * window / p[2] / 2
         images[i], _ = crop_square(image, (u - half, v - half, u + half, v + half), image_size)
         pose[i] = angles_from_matrix(matrix, signs)
         identity[i] = int(folder.name)
+    lo = image_size * (1 - 1 / window) / 2
+    hi = image_size - lo
     return HeadPoseData(
         images=images,
         pose=pose,
         landmarks=np.full((n, 5, 2), np.nan, np.float32),
         visible=np.zeros((n, 5), bool),
-        bbox=np.tile(np.array([0, 0, image_size, image_size], np.float32), (n, 1)),
+        bbox=np.tile(np.array([lo, lo, hi, hi], np.float32), (n, 1)),
         identity=identity,
     )
 

@@ -31,7 +31,9 @@ def _biwi(root, matrix=None, centre=(0.0, 0.0, 1000.0)):
         folder.mkdir(parents=True)
         (folder / "rgb.cal").write_text(_K)
         for frame in ("00003", "00004"):
-            _image(folder / f"frame_{frame}_rgb.png", 640, 480)
+            image = Image.new("RGB", (640, 480), (200, 40, 40))
+            image.paste((255, 255, 255), (300, 220, 340, 260))  # the head at pixel (320, 240.5)
+            image.save(folder / f"frame_{frame}_rgb.png")
             rows = "\n".join(" ".join(f"{v:.6f}" for v in r) for r in matrix)
             (folder / f"frame_{frame}_pose.txt").write_text(
                 f"{rows} \n\n{' '.join(map(str, centre))} \n"
@@ -45,11 +47,16 @@ def test_biwi_loads_head_pose_data(tmp_path):
     data = biwi.load(_biwi(tmp_path, matrix.T), image_size=16)
     assert isinstance(data, HeadPoseData) and len(data) == 4
     assert data.images.shape == (4, 16, 16, 3)
+    # the crop is centred on the projected head centre: white in the middle, red at the corners
+    assert data.images[0, 8, 8].tolist() == [255, 255, 255]
+    assert data.images[0, 0, 0].tolist() == [200, 40, 40]
     np.testing.assert_allclose(np.abs(data.pose[0]), [0, 30, 0], atol=1e-4)
     assert data.identity.tolist() == [1, 1, 2, 2]
     train, test = biwi.split(data, [2])
     assert train.tolist() == [0, 1] and test.tolist() == [2, 3]
     assert len(biwi.load(tmp_path / "hpdb", image_size=8, sequences=[1], limit=1)) == 1
+    wide = biwi.load(tmp_path, image_size=16, window=2.0, sequences=[1])
+    np.testing.assert_allclose(wide.bbox[0], [4, 4, 12, 12])  # the head: the central half
 
 
 def test_biwi_errors(tmp_path):
