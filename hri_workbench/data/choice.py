@@ -120,10 +120,17 @@ def choose(name: str, dataset: str | None = None, *, registry: Registry | None =
         raise ValueError(
             f"data set {dataset!r} (from {source}) is neither {SYNTHETIC!r} nor {name!r}"
         )
+    if dataset == SYNTHETIC:
+        # the synthetic default needs no manifest (a package installed outside a checkout has
+        # no data_manifests/ folder): the title is the manifest's when there is one
+        try:
+            reg = registry if registry is not None else Registry()
+            manifest = reg.manifest(name)
+        except (FileNotFoundError, KeyError):
+            reg = manifest = None
+        return DataChoice(SYNTHETIC, False, manifest, reg, source)
     reg = registry if registry is not None else Registry()
     manifest = reg.manifest(name)
-    if dataset == SYNTHETIC:
-        return DataChoice(SYNTHETIC, False, manifest, reg, source)
     if not reg.is_registered(name):
         raise NotRegisteredError(reg._not_registered(name) + f" (asked for by {source})")
     return DataChoice(name, True, manifest, reg, source)

@@ -277,6 +277,8 @@ def test_parse_errors(tmp_path):
     savemat(root / "labels.mat", {"joints": np.zeros((14, 2, 305))})
     with pytest.raises(DataFormatError, match=r"no variable 'ptsAll'"):
         parse.load(root)
+    with pytest.raises(FileNotFoundError, match=r"labels\.mat is missing \(looked for"):
+        parse.load(tmp_path)  # the folder above: a wrong layout
 
 
 # -- Collective Activity, dataset B ----------------------------------------------------------

@@ -416,3 +416,27 @@ def test_choose(tmp_path, toy_zip, monkeypatch):
     assert chosen.real and chosen.load() == sorted(PAYLOAD)
     assert chosen.metrics()["files"] == {"toy.zip": _sha(toy_zip)}
     assert not choose("toy", "synthetic", registry=reg).real  # the notebook's DATASET wins
+
+
+def test_choose_synthetic_needs_no_manifests(tmp_path, monkeypatch):
+    from hri_workbench.data import choose
+
+    monkeypatch.setenv("HRI_MANIFESTS", str(tmp_path / "nowhere"))
+    monkeypatch.delenv("HRI_DATASET_BIWI", raising=False)
+    assert choose("biwi").name == "synthetic"
+    with pytest.raises(FileNotFoundError, match="no manifests folder"):
+        choose("biwi", "biwi")
+
+
+def test_cli_add_info_list(tmp_path, toy_zip, capsys):
+    manifests = _manifest(tmp_path / "m", sha256=_sha(toy_zip)).parent
+    args = ["--root", str(tmp_path / "reg"), "--manifests", str(manifests)]
+    assert main(["data", "add", "toy", str(toy_zip), *args]) == 0
+    assert "matches the manifest" in capsys.readouterr().out
+    assert main(["data", "info", "toy", *args]) == 0
+    info = json.loads(capsys.readouterr().out)
+    assert info["registered"] and info["provenance"]["files"][0]["sha256"] == _sha(toy_zip)
+    assert main(["data", "info", "nothing", *args]) == 2
+    assert "no manifest named 'nothing'" in capsys.readouterr().err
+    assert main(["data", "add", "toy", str(tmp_path / "missing.zip"), *args]) == 2
+    assert "no such file or folder" in capsys.readouterr().err
