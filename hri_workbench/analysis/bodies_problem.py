@@ -41,7 +41,14 @@ from ..regression.metrics import strict_pcp_by_part
 from ..validation import check_choice
 from .sizes import AnalysisSizes
 
-__all__ = ["PARSE_PARTS", "PARSE_VARIANTS", "parse_input", "parse_metric", "parse_problem"]
+__all__ = [
+    "PARSE_PARTS",
+    "PARSE_VARIANTS",
+    "parse_input",
+    "parse_metric",
+    "parse_parts",
+    "parse_problem",
+]
 
 #: variant → (how the strip reaches the input, padding colour)
 PARSE_VARIANTS: dict[str, tuple[str, str]] = {
@@ -157,6 +164,20 @@ def parse_problem(sizes: AnalysisSizes, image_size: int, variant: str, progress:
     rest = 1.0 - sizes.test_share
     shares = (rest * (1 - sizes.val_share), rest * sizes.val_share, sizes.test_share)
     train, val, test = identity_split(bodies, shares, seed=0)
+    return parse_parts(train, val, test, sizes, image_size, variant)
+
+
+def parse_parts(train, val, test, sizes: AnalysisSizes, image_size: int, variant: str) -> dict:
+    """:func:`parse_problem` from given parts: the real Parse set's parts go the same way.
+
+    The parts are square images of side ``image_size``, the person in the central portrait
+    strip (the rendered people; the real images as ``hw.data.parse.load`` centres them).
+
+    Returns
+    -------
+    dict
+        As :func:`parse_problem`.
+    """
     angles = rotation_angles(step=sizes.parse_rotation_step)
     fill = _fill(PARSE_VARIANTS[variant][1])
     train = rotate(train, angles, fill=tuple(fill))  # training images only (§6.2.2)

@@ -13,6 +13,8 @@ then takes the value of the baseline of Table 6.1 and §6.3:
 key                meaning (default)
 =================  ==========================================================================
 ``problem``        ``"biwi"``, ``"fld"`` or ``"parse"`` (§6.2.2)
+``dataset``        ``"synthetic"`` (the rendered analogue) or the problem's registered real set
+                   (:data:`~.problems.REAL_DATASETS`: ``"biwi"``, ``"lfw_net"``, ``"parse"``)
 ``network``        ``"vgg16"`` or ``"resnet50"`` (§6.2.1)
 ``batch_norm``     ``"BN"``, ``"none"``, ``"BNB"`` (Table 6.1: BN for VGG-16, none for ResNet-50)
 ``dropout``        ``"00"``, ``"10"``, ``"01"``, ``"11"`` (VGG-16; Table 6.1: 10)
@@ -30,6 +32,12 @@ key                meaning (default)
 ``patience``       §6.5: 4
 ``profile``        whose sizes the run uses (the active profile)
 =================  ==========================================================================
+
+A run's key in a study store is the hash of its configuration (``hw.study.run_key``), so a
+run on a real data set, which writes ``dataset``, never shares a key with a synthetic one. The
+synthetic runs leave ``dataset`` out, as before it existed, and keep their keys (the stores
+written then still read); written out, ``dataset = "synthetic"`` runs the same training under
+another key (the grids and :func:`~.experiments.with_datasets` leave it out).
 """
 
 from __future__ import annotations
@@ -48,7 +56,15 @@ from ..regression.sizes import RegressionSizes
 from ..regression.training import TrainConfig
 from ..regression.vanilla import DeepRegressor
 from ..validation import check_choice, check_int
-from .problems import METRIC_PARTS, PROBLEMS, ProblemData, Split, load_problem, problem_metric
+from .problems import (
+    METRIC_PARTS,
+    PROBLEMS,
+    ProblemData,
+    Split,
+    check_dataset,
+    load_problem,
+    problem_metric,
+)
 
 __all__ = [
     "BASELINE_VARIANT",
@@ -77,7 +93,7 @@ _KNOWN_KEYS = frozenset(
     {
         *("problem", "network", "batch_norm", "dropout", "finetune_from", "regress_from"),
         *("pooling", "mirror", "preprocessing", "optimizer", "lr", "batch_size", "epochs"),
-        *("early_stopping", "patience", "profile"),
+        *("early_stopping", "patience", "profile", "dataset"),
     }
 )
 _VARIANT_KEYS = ("batch_norm", "dropout", "finetune_from", "regress_from", "pooling")
@@ -155,6 +171,7 @@ def _checked(config: dict) -> dict:
             raise ValueError(f"run config needs {key!r}; got keys {sorted(config)}")
     check_choice(config["problem"], "config['problem']", PROBLEMS)
     check_choice(config["network"], "config['network']", ("vgg16", "resnet50"))
+    check_dataset(config["problem"], config.get("dataset"))
     return config
 
 
@@ -266,11 +283,17 @@ def _pretrain_step(network: str, profile_name: str | None) -> None:
     pretrained_trunk(network, active.regression, active.analysis.resnet_pretrain_epochs)
 
 
-def _data_step(problem: str, preprocessing: str | None, profile_name: str | None) -> None:
+def _data_step(
+    problem: str, preprocessing: str | None, profile_name: str | None, dataset: str | None = None
+) -> None:
     """One shared step: a problem's images under a pre-processing variant, into the cache."""
     active = profile(profile_name)
     load_problem(
-        problem, preprocessing, sizes=active.analysis, image_size=active.regression.image_size
+        problem,
+        preprocessing,
+        sizes=active.analysis,
+        image_size=active.regression.image_size,
+        dataset=dataset,
     )
 
 
@@ -290,7 +313,9 @@ def shared_steps(configs: list[dict]) -> list[tuple[functools.partial, list[int]
     for i, config in enumerate(configs):
         name = config.get("profile")
         trunks.setdefault((config["network"], name), []).append(i)
-        data.setdefault((config["problem"], config.get("preprocessing"), name), []).append(i)
+        step = (config["problem"], config.get("preprocessing"), name)
+        step += (config["dataset"],) if config.get("dataset") else ()  # a real set's own step
+        data.setdefault(step, []).append(i)
     order = {"resnet50": 0, "vgg16": 1}
     return [
         *(
@@ -335,7 +360,11 @@ def deep_regression(config: dict, seed: int) -> study.RunResult:
     active = profile(config.get("profile"))
     sizes, reg = active.analysis, active.regression
     problem = load_problem(
-        config["problem"], config.get("preprocessing"), sizes=sizes, image_size=reg.image_size
+        config["problem"],
+        config.get("preprocessing"),
+        sizes=sizes,
+        image_size=reg.image_size,
+        dataset=config.get("dataset"),
     )
     clock.append(_now())  # the data
     trunk, state = pretrained_trunk(config["network"], reg, sizes.resnet_pretrain_epochs)

@@ -15,11 +15,16 @@ pooled errors. Only the seeds that every compared variant has are used.
 A run's configuration writes every factor out (the grids do); a factor that a stored
 configuration lacks counts as the baseline's value, so a hand-written grid that leaves the
 baseline implicit is read the same way.
+
+**Which data set.** Each builder reads the runs of one data set per problem: ``datasets``
+maps a problem to its registered real set (``{"fld": "lfw_net"}``); a problem left out, or
+``datasets=None``, reads the synthetic runs (those whose configuration has no ``dataset``, or
+``"synthetic"``). Real and synthetic runs of one store are never pooled in one table.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -29,7 +34,7 @@ from .. import study
 from ..profiles import profile
 from ..stats import compare, median_ci
 from .preprocessing import LABELS
-from .problems import BASELINE_PREPROCESSING, PROBLEMS
+from .problems import BASELINE_PREPROCESSING, PROBLEMS, check_dataset
 from .runs import BASELINE_VARIANT
 
 __all__ = [
@@ -38,6 +43,7 @@ __all__ = [
     "POSITIONING",
     "TableSpec",
     "compare_factor",
+    "dataset_of",
     "figure_6_4_data",
     "layout",
     "loss_curves",
@@ -165,17 +171,21 @@ def _interval_row(pooled: dict[str, np.ndarray]) -> dict:
     return row
 
 
-def compare_factor(store, spec: TableSpec, profile: str | None = None) -> pd.DataFrame:
+def compare_factor(
+    store, spec: TableSpec, profile: str | None = None, *, datasets: Mapping | None = None
+) -> pd.DataFrame:
     """One factor table in long form: a row per (network, problem, variant) that has runs.
+
+    ``datasets``: the real data set of a problem (see the module's docstring).
 
     Returns
     -------
     pandas.DataFrame
         Columns ``network``, ``problem``, ``variant``, ``runs``, ``n``, ``median``, ``ci_low``,
-        ``ci_high``, ``mark``, ``group`` (of :func:`hri_workbench.stats.compare`), and
-        ``MSE train low`` … ``MSE test high``.
+        ``ci_high``, ``mark``, ``group`` (of :func:`hri_workbench.stats.compare`),
+        ``MSE train low`` … ``MSE test high``, and ``dataset``.
     """
-    results = _profile_rows(store.results(), profile)
+    results = _profile_rows(store.results(), profile, datasets)
     suffix = "_common" if spec.common_space else ""
     rows = []
     for network in spec.variants:
@@ -197,7 +207,8 @@ def compare_factor(store, spec: TableSpec, profile: str | None = None) -> pd.Dat
                 }
                 for v, r in found.items()
             }
-            rows += _compare_rows(network, problem, pooled, len(seeds))
+            for row in _compare_rows(network, problem, pooled, len(seeds)):
+                rows.append({**row, "dataset": dataset_of(problem, datasets)})
     return pd.DataFrame(rows)
 
 
@@ -237,8 +248,32 @@ def _compare_rows(network: str, problem: str, pooled: dict, n_runs: int) -> list
     return out
 
 
-def _profile_rows(results: pd.DataFrame, profile: str | None) -> pd.DataFrame:
-    if profile is None or results.empty:
+def dataset_of(problem: str, datasets: Mapping | None) -> str:
+    """The data set whose runs of ``problem`` the tables read: ``"synthetic"`` unless named."""
+    return check_dataset(problem, (datasets or {}).get(problem))
+
+
+def _dataset_rows(results: pd.DataFrame, datasets: Mapping | None) -> pd.DataFrame:
+    """The runs on the data set each problem reads (a run without ``dataset`` is synthetic)."""
+    for problem in datasets or {}:
+        check_dataset(problem, datasets[problem])  # a misspelt problem or set is refused
+    problems, written = _column(results, "problem"), _column(results, "dataset")
+    if problems is None:
+        return results
+    ran = pd.Series("synthetic", index=results.index, dtype=object)
+    if written is not None:
+        ran = written.where(written.notna() & (written != ""), "synthetic").astype(object)
+    wanted = problems.map(lambda p: (datasets or {}).get(p) or "synthetic")
+    return results[ran == wanted]
+
+
+def _profile_rows(
+    results: pd.DataFrame, profile: str | None, datasets: Mapping | None = None
+) -> pd.DataFrame:
+    if results.empty:
+        return results
+    results = _dataset_rows(results, datasets)
+    if profile is None:
         return results
     col = _column(results, "profile")
     if "config.profile" in results.columns:
@@ -310,7 +345,9 @@ def _text(hit: pd.DataFrame, col: str) -> str:
     return _cell(r[f"{col} low"], r[f"{col} high"])
 
 
-def figure_6_4_data(store, profile: str | None = None) -> pd.DataFrame:
+def figure_6_4_data(
+    store, profile: str | None = None, *, datasets: Mapping | None = None
+) -> pd.DataFrame:
     """Fig. 6.4: the best minus the worst median run of each factor, per problem and network.
 
     The problem's own metric (Biwi: MAE in degrees; FLD: failure rate in %; Parse: strict PCP in
@@ -323,9 +360,9 @@ def figure_6_4_data(store, profile: str | None = None) -> pd.DataFrame:
     -------
     pandas.DataFrame
         Columns ``problem``, ``factor`` (FT, RL, PL, DO, Data), ``network``, ``improvement``,
-        ``best``, ``worst``, ``configurations``.
+        ``best``, ``worst``, ``configurations``, ``dataset`` (``datasets``: see the module).
     """
-    results = _profile_rows(store.results(), profile)
+    results = _profile_rows(store.results(), profile, datasets)
     factors = {"FT": "finetune_from", "RL": "regress_from", "PL": "pooling", "DO": "dropout"}
     factors["Data"] = "preprocessing"
     rows = []
@@ -352,6 +389,7 @@ def figure_6_4_data(store, profile: str | None = None) -> pd.DataFrame:
                         "best": _variant_label(factor, best),
                         "worst": _variant_label(factor, worst),
                         "configurations": len(medians),
+                        "dataset": dataset_of(problem, datasets),
                     }
                 )
     return pd.DataFrame(rows)
@@ -396,7 +434,9 @@ POSITIONING: dict[str, tuple[str, dict[str, str]]] = {
 _OVERALL = {"table_6_11": "Average", "table_6_13": "Mean"}
 
 
-def positioning_table(store, name: str, profile: str | None = None) -> pd.DataFrame:
+def positioning_table(
+    store, name: str, profile: str | None = None, *, datasets: Mapping | None = None
+) -> pd.DataFrame:
     """Tables 6.11–6.13 as they make sense here: the worst and best pre-processing per network.
 
     Cells are "median/best" runs of the worst and best pre-processing of Table 6.10 per
@@ -410,13 +450,15 @@ def positioning_table(store, name: str, profile: str | None = None) -> pd.DataFr
     Returns
     -------
     pandas.DataFrame
-        Index ``method`` (``"VGG-16 ε-50"``), a column ``source`` (``"this run"``) and one column
-        per part, cells ``"median/best"``; empty when Table 6.10's runs of the problem are not
-        in the store.
+        Index ``method`` (``"VGG-16 ε-50"``), a column ``source`` (``"this run"``, or
+        ``"this run (lfw_net)"`` on a real data set, ``datasets``) and one column per part,
+        cells ``"median/best"``; empty when Table 6.10's runs of the problem are not in the store.
     """
     problem, parts = POSITIONING[name]
-    long = compare_factor(store, FACTOR_TABLES["table_6_10"], profile)
-    results = _profile_rows(store.results(), profile)
+    long = compare_factor(store, FACTOR_TABLES["table_6_10"], profile, datasets=datasets)
+    results = _profile_rows(store.results(), profile, datasets)
+    dataset = dataset_of(problem, datasets)
+    source = "this run" if dataset == "synthetic" else f"this run ({dataset})"
     columns = [*parts.values(), *([_OVERALL[name]] if name in _OVERALL else [])]
     rows = {}
     if long.empty:
@@ -429,7 +471,7 @@ def positioning_table(store, name: str, profile: str | None = None) -> pd.DataFr
         for variant in (ranked["variant"].iloc[-1], ranked["variant"].iloc[0]):
             runs = select_runs(results, network, problem, "preprocessing", variant)
             label = f"{NETWORK_NAMES[network]} {_variant_label('preprocessing', variant)}"
-            rows[label] = {"source": "this run", **_median_best(runs, problem, parts, name)}
+            rows[label] = {"source": source, **_median_best(runs, problem, parts, name)}
     frame = pd.DataFrame.from_dict(rows, orient="index", columns=["source", *columns])
     frame.index.name = "method"
     return frame
@@ -463,7 +505,9 @@ def _curve_defaults(network: str, profile_name: str | None) -> dict:
     return {"optimizer": _CURVE_OPTIMIZER[network], "batch_size": batch}
 
 
-def loss_curves(store, factor: str, profile: str | None = None) -> pd.DataFrame:
+def loss_curves(
+    store, factor: str, profile: str | None = None, *, datasets: Mapping | None = None
+) -> pd.DataFrame:
     """The training-loss curves of §6.3 (Figs. 6.1, 6.2): runs without early stopping.
 
     Fig. 6.1 keeps the runs at the profile's batch size of each network, Fig. 6.2 those with
@@ -483,7 +527,7 @@ def loss_curves(store, factor: str, profile: str | None = None) -> pd.DataFrame:
         One row per (network, problem, value, seed, epoch) with ``train_loss`` (the mean
         training MSE of the epoch, on standardised targets) and ``val_loss``.
     """
-    results = _profile_rows(store.results(), profile)
+    results = _profile_rows(store.results(), profile, datasets)
     col, early = _column(results, factor), _column(results, "early_stopping")
     if col is None or early is None:
         return pd.DataFrame(columns=["network", "problem", factor, "seed", "epoch", "train_loss"])
