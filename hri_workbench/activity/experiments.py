@@ -18,6 +18,12 @@ On A′ and B the inference uses the prior that everyone in a frame does the sam
 (§2.7.1 says so for B; A′ has one activity per frame by construction). Sizes are
 ``hw.profile().activity`` (:class:`Chapter2Sizes`); the thesis's numbers and the claims checked
 against a run are in :mod:`.thesis`, the figures in :mod:`.plots`.
+
+**The real data sets** (Collective Activity [25] for A and A′, Choi 2011's set for B; registered
+with ``hri-workbench data add``) cannot feed this pipeline yet: their archives give frames and
+annotated boxes, but the features of §2.6 need what only the synthetic scenes carry
+(:data:`MISSING_FOR_REAL_VIDEO`). Notebook 02's data cell calls :func:`check_datasets`, which
+says so rather than fall back silently on the synthetic videos.
 """
 
 from __future__ import annotations
@@ -25,6 +31,7 @@ from __future__ import annotations
 import tempfile
 import time
 import warnings
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -41,11 +48,15 @@ from .thesis import THESIS_TABLE_2_1
 from .video import dominant_sequence, make_dataset, render
 
 __all__ = [
+    "MISSING_FOR_REAL_VIDEO",
+    "REAL_DATASETS",
     "THESIS_TABLE_2_1",
     "VARIANTS_BY_DATASET",
     "Chapter2Run",
     "Chapter2Sizes",
+    "RealDataNotSupported",
     "busiest_test_frames",
+    "check_datasets",
     "hog_pose_accuracy",
     "load_dataset",
     "per_class_accuracy",
@@ -66,6 +77,63 @@ VARIANTS_BY_DATASET = {
     "B": ("single", "static_pairwise", "full", "threshold_4m", "temporal_smoothing"),
 }
 WORDS = {"A": 30, "A'": 12, "B": 12}  # K of §2.7
+
+#: The real data set of each of Table 2.1's data sets (manifest names); A′ is A relabelled.
+REAL_DATASETS = {"A": "collective_activity", "B": "collective_activity_b"}
+
+#: What the features of §2.6 need of a video that the real archives (frames and annotated boxes)
+#: do not give and the workbench does not build from real frames.
+MISSING_FOR_REAL_VIDEO = (
+    "the densely sampled points tracked through the frames from which x_traj and y_ij are built "
+    "(the improved trajectories of [179], Δt = 7, §2.6): no optical-flow point tracker is built; "
+    "the synthetic videos carry their tracked points as `tracks`",
+    "each person's position on the ground, from which the pairwise descriptor's d_ij (§2.4) and "
+    "the 4 m threshold are computed: the synthetic scenes cast the box's foot point through "
+    "their `camera`; the real videos come without a calibration, and no ground-plane "
+    "estimation is built",
+)
+
+
+class RealDataNotSupported(NotImplementedError):
+    """A real data set was chosen for an experiment that cannot run on it yet (says why)."""
+
+
+def check_datasets(choices: Mapping) -> None:
+    """Refuse real data sets for Table 2.1, naming what is missing (no silent fallback).
+
+    Parameters
+    ----------
+    choices : mapping
+        Table 2.1's data set ("A", "B") → :class:`hri_workbench.data.choice.DataChoice`.
+
+    Raises
+    ------
+    RealDataNotSupported
+        When a choice is a real (registered) set: the message says which, that its annotations
+        read (sequences and boxes counted), and what the pipeline needs that is not built.
+    """
+    real = {k: c for k, c in choices.items() if c.real}
+    if not real:
+        return
+    read = []
+    for key, choice in real.items():
+        sequences = choice.load()  # the annotations read: the registration is not the problem
+        boxes = sum(len(table) for table in sequences.values())
+        read.append(f"{choice.name} (set {key}: {len(sequences)} sequences, {boxes} boxes)")
+    missing = "; ".join(f"({i}) {m}" for i, m in enumerate(MISSING_FOR_REAL_VIDEO, start=1))
+    raise RealDataNotSupported(
+        f"Table 2.1 cannot run on the real data yet: {', '.join(read)} read, but the features "
+        f"of §2.6 need what the archives do not give and the workbench does not build: "
+        f"{missing}. Set DATASETS back to None (or unset {_variables(real)}) to run on the "
+        "synthetic videos; the annotations alone load with "
+        "hw.data.choose(...).load() (hw.activity.loaders)."
+    )
+
+
+def _variables(real: Mapping) -> str:
+    from ..data.choice import env_variable
+
+    return ", ".join("$" + env_variable(c.name) for c in real.values())
 
 
 def load_dataset(dataset: str, sizes: Chapter2Sizes, seed: int = 0, progress: bool = False):

@@ -69,3 +69,99 @@ def test_data_cell_switches_to_the_registered_set(notebook, tmp_path, monkeypatc
     assert np.isfinite(data.pose).all()
     saved = json.loads((hw.reports.notebook_dir() / "dataset.json").read_text())
     assert saved["metrics"]["dataset"] == name and saved["metrics"]["tree_sha256"]
+
+
+def _write_lfw_net(root):
+    """[166]'s two lists: two LFW people (training list), one NET face (test list)."""
+    pts = "100 110 150 110 125 135 105 160 145 160"
+    train = []
+    for person in ("Ann_A", "Bob_B"):
+        for k in (1, 2):
+            (root / "lfw_5590").mkdir(parents=True, exist_ok=True)
+            Image.new("RGB", (250, 250), (90, 60, 30)).save(
+                root / "lfw_5590" / f"{person}_{k:04d}.jpg"
+            )
+            train.append(f"lfw_5590\\{person}_{k:04d}.jpg 80 170 90 180 {pts}")
+    (root / "trainImageList.txt").write_text("\n".join(train) + "\n")
+    (root / "net_7876").mkdir()
+    Image.new("RGB", (120, 100), (30, 60, 90)).save(root / "net_7876" / "0001.jpg")
+    (root / "testImageList.txt").write_text(
+        "net_7876\\0001.jpg 10 90 10 90 30 40 70 40 50 55 35 70 65 70\n"
+    )
+    return root
+
+
+def test_notebook_06_data_cell_sends_the_registered_set_to_the_problems(tmp_path, monkeypatch):
+    import dataclasses
+
+    import hri_workbench.analysis as c6
+
+    notebook = "06_deep_regression_study"
+    monkeypatch.setenv("HRI_DATA", str(tmp_path / "registry"))
+    for name in ("BIWI", "LFW_NET", "PARSE"):
+        monkeypatch.delenv(f"HRI_DATASET_{name}", raising=False)
+    hw.reports.set_notebook(notebook)
+    source = _data_cell(notebook)
+
+    # default: every problem synthetic, nothing for the runs' configs
+    scope = {"hw": hw, "c6": c6}
+    exec(source, scope)
+    assert scope["datasets"] == {}
+
+    # asked for but not registered: the error says how to register it
+    monkeypatch.setenv("HRI_DATASET_LFW_NET", "lfw_net")
+    with pytest.raises(NotRegisteredError, match="hri-workbench data add lfw_net"):
+        exec(source, {"hw": hw, "c6": c6})
+
+    # registered: the FLD problem runs on it (what the study's runs load), the report names it
+    Registry().add("lfw_net", _write_lfw_net(tmp_path / "fixture"))
+    scope = {"hw": hw, "c6": c6}
+    exec(source, scope)
+    assert scope["datasets"] == {"fld": "lfw_net"}
+    sizes = dataclasses.replace(hw.profile("ci").analysis, fld_val_share=0.5)
+    problem = c6.load_problem("fld", sizes=sizes, image_size=16, dataset=scope["datasets"]["fld"])
+    assert (len(problem.train) + len(problem.val), len(problem.test)) == (4, 1)
+    grid = c6.experiments.with_datasets(hw.study.load_grid("analysis-ci"), scope["datasets"])
+    assert {c.get("dataset") for c in grid.configs if c["problem"] == "fld"} <= {"lfw_net"}
+    saved = json.loads((hw.reports.notebook_dir() / "dataset.json").read_text())["metrics"]
+    assert saved["fld"]["dataset"] == "lfw_net" and saved["fld"]["tree_sha256"]
+    assert saved["biwi"]["dataset"] == "synthetic"
+
+
+def _write_collective_activity(root):
+    folder = root / "ActivityDataset" / "seq01"
+    folder.mkdir(parents=True)
+    Image.new("RGB", (72, 48)).save(folder / "frame0001.jpg")
+    (folder / "annotations.txt").write_text("1\t10\t10\t20\t30\t2\t3\n1\t40\t10\t20\t30\t3\t1\n")
+    return root
+
+
+def test_notebook_02_data_cell_refuses_real_video_naming_what_is_missing(tmp_path, monkeypatch):
+    from hri_workbench.activity import experiments as c2
+
+    notebook = "02_group_activity"
+    monkeypatch.setenv("HRI_DATA", str(tmp_path / "registry"))
+    for name in ("COLLECTIVE_ACTIVITY", "COLLECTIVE_ACTIVITY_B"):
+        monkeypatch.delenv(f"HRI_DATASET_{name}", raising=False)
+    hw.reports.set_notebook(notebook)
+    source = _data_cell(notebook)
+
+    exec(source, {"hw": hw, "c2": c2})  # default: the synthetic videos, no error
+    saved = json.loads((hw.reports.notebook_dir() / "dataset.json").read_text())["metrics"]
+    assert saved["A"]["dataset"] == saved["B"]["dataset"] == "synthetic"
+
+    monkeypatch.setenv("HRI_DATASET_COLLECTIVE_ACTIVITY", "collective_activity")
+    with pytest.raises(NotRegisteredError, match="hri-workbench data add collective_activity"):
+        exec(source, {"hw": hw, "c2": c2})
+
+    # registered: it reads, and the cell stops saying what Table 2.1 lacks (no silent fallback)
+    Registry().add("collective_activity", _write_collective_activity(tmp_path / "fixture"))
+    with pytest.raises(c2.RealDataNotSupported) as error:
+        exec(source, {"hw": hw, "c2": c2})
+    message = str(error.value)
+    assert "collective_activity (set A: 1 sequences, 2 boxes)" in message
+    assert (
+        "tracked" in message
+        and "ground" in message
+        and "$HRI_DATASET_COLLECTIVE_ACTIVITY" in message
+    )
