@@ -55,12 +55,15 @@ def loss_figure(curves: pd.DataFrame, factor: str, title: str):
     return fig
 
 
-def figure_6_3(image_size: int | None = None, sizes=None):
+def figure_6_3(image_size: int | None = None, sizes=None, *, datasets=None):
     """Fig. 6.3: one test image of each problem under every pre-processing of §6.6, labelled.
 
     Uses the figures of :mod:`hri_workbench.data.faces` and :mod:`hri_workbench.data.bodies`
-    (``show_head``, ``show_body``) on the pre-processed inputs.
+    (``show_head``, ``show_body``) on the pre-processed inputs. ``datasets``: the problems shown
+    on their registered real set (``{"fld": "lfw_net"}``, as :func:`~.problems.load_problem`'s
+    ``dataset``), named in the titles.
     """
+    datasets = datasets or {}
     n_cols = max(len(v) for v in PREPROCESSING.values())
     fig, axes = plt.subplots(3, n_cols, figsize=(1.6 * n_cols, 5.2), squeeze=False)
     for i, problem in enumerate(PROBLEMS):
@@ -70,9 +73,13 @@ def figure_6_3(image_size: int | None = None, sizes=None):
                 ax.set_axis_off()
                 continue
             variant = PREPROCESSING[problem][j]
-            data = load_problem(problem, variant, sizes=sizes, image_size=image_size)
+            dataset = datasets.get(problem)
+            data = load_problem(
+                problem, variant, sizes=sizes, image_size=image_size, dataset=dataset
+            )
             image, target = data.test.images[0], data.test.targets[0]
-            title = f"{_PROBLEM_NAMES[problem]} {LABELS.get(variant, variant)}"
+            name = f"{_PROBLEM_NAMES[problem]}{f' ({dataset})' if dataset else ''}"
+            title = f"{name} {LABELS.get(variant, variant)}"
             if problem == "biwi":
                 show_head(ax, image, pose=target, title=title)
             elif problem == "fld":
