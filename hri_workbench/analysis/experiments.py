@@ -156,7 +156,8 @@ def prepare(grid: study.Grid, *, progress: bool = True) -> None:
     active = profile(grid.profile)
     for network in sorted({c["network"] for c in grid.configs}):
         pretrained_trunk(network, active.regression, active.analysis.resnet_pretrain_epochs)
-    for problem, dataset in sorted({(c["problem"], c.get("dataset")) for c in grid.configs}):
+    needed = {(c["problem"], c.get("dataset")) for c in grid.configs}
+    for problem, dataset in sorted(needed, key=lambda item: (item[0], item[1] or "")):
         load_problem(
             problem,
             sizes=active.analysis,

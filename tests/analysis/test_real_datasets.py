@@ -161,6 +161,22 @@ def test_with_datasets_writes_the_set_into_the_grid_it_renames():
         ex.with_datasets(grid, {"fld": "parse"})
 
 
+def test_prepare_loads_each_problem_on_each_of_its_data_sets(monkeypatch):
+    grid = hw.study.Grid.from_configs(
+        "mixed",
+        run="analysis.deep_regression",
+        configs=[
+            {"problem": "fld", "network": "vgg16"},
+            {"problem": "fld", "network": "vgg16", "dataset": "lfw_net"},
+        ],
+    )
+    seen = []
+    monkeypatch.setattr(ex, "pretrained_trunk", lambda *a: None)
+    monkeypatch.setattr(ex, "load_problem", lambda p, **k: seen.append((p, k["dataset"])))
+    ex.prepare(grid, progress=False)
+    assert seen == [("fld", None), ("fld", "lfw_net")]
+
+
 def test_a_real_sets_data_is_its_own_shared_step(monkeypatch):
     configs = [
         {"problem": "fld", "network": "vgg16"},
