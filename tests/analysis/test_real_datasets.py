@@ -6,6 +6,7 @@ $HRI_DATA (the real archives are not in CI)."""
 from __future__ import annotations
 
 import dataclasses
+import os
 
 import numpy as np
 import pytest
@@ -230,3 +231,51 @@ def test_tables_read_one_data_set_per_problem(hand_made_store):
     assert "fld (lfw_net)" in named.index.get_level_values("problem")
     with pytest.raises(ValueError, match="data set of problem 'fld'"):
         tables.compare_factor(hand_store, spec, datasets={"fld": "biwi"})
+
+
+PROBE_RUNS = """
+import dataclasses
+import os
+import os
+
+import hri_workbench as hw
+from hri_workbench.analysis.problems import load_problem
+
+
+@hw.study.register("probe.real_data", version="1")
+def run(config, seed):
+    sizes = dataclasses.replace(hw.profile("ci").analysis, fld_val_share=0.5)
+    dataset = config.get("dataset")
+    problem = load_problem(config["problem"], sizes=sizes, image_size=16, dataset=dataset)
+    return hw.study.RunResult(
+        metrics={"n_test": float(len(problem.test))}, info={"pid": os.getpid()}
+    )
+"""
+
+
+def test_the_data_set_travels_to_the_studys_workers(real_data, tmp_path, monkeypatch):
+    # through the engine's worker processes: the config carries the set, each gets its own key
+    (tmp_path / "probe_runs.py").write_text(PROBE_RUNS)
+    monkeypatch.syspath_prepend(tmp_path)
+    monkeypatch.setenv("PYTHONPATH", f"{tmp_path}{os.pathsep}{os.environ.get('PYTHONPATH', '')}")
+    config = {"problem": "fld", "network": "vgg16"}
+    grid = ex.with_datasets(
+        hw.study.Grid.from_configs(
+            "probe", run="probe.real_data", configs=[config], modules=["probe_runs"]
+        ),
+        {"fld": "lfw_net"},
+    )
+    synthetic = hw.study.Grid.from_configs(
+        "probe", run="probe.real_data", configs=[config], modules=["probe_runs"]
+    )
+    store = hw.study.Store(tmp_path / "study.sqlite")
+    for g in (synthetic, grid):
+        summary = hw.study.run(g, store, workers=1, progress=False)
+        assert (summary.ran, summary.failed) == (1, 0), summary
+    results = store.results().set_index("key")
+    assert len(results) == 2
+    real_key, synthetic_key = grid.runs[0].key, synthetic.runs[0].key
+    assert results.loc[real_key, "n_test"] == 2  # [166]'s test list of the fixture
+    assert results.loc[synthetic_key, "n_test"] > 2
+    assert store.finished([real_key])[real_key]["info"]["pid"] != os.getpid()
+    store.close()
