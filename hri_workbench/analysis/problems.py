@@ -309,6 +309,7 @@ _BUILDERS: dict[tuple[str, bool], Callable[..., ProblemData]] = {
 
 def check_dataset(problem: str, dataset: str | None) -> str:
     """``dataset`` checked for ``problem``: ``"synthetic"`` (also for None) or its real set."""
+    check_choice(problem, "problem", PROBLEMS)
     dataset = SYNTHETIC if dataset in (None, "") else dataset
     check_choice(dataset, f"data set of problem {problem!r}", (SYNTHETIC, REAL_DATASETS[problem]))
     return dataset

@@ -160,6 +160,8 @@ def test_with_datasets_writes_the_set_into_the_grid_it_renames():
     }
     with pytest.raises(ValueError, match="data set of problem 'fld'"):
         ex.with_datasets(grid, {"fld": "parse"})
+    with pytest.raises(ValueError, match="problem"):
+        ex.with_datasets(grid, {"lfw": "lfw_net"})
 
 
 def test_prepare_loads_each_problem_on_each_of_its_data_sets(monkeypatch):
