@@ -48,6 +48,7 @@ _EXPORTS = {
     "CNN_METHODS": "thesis",
     "ANGLES": "thesis",
     "IR_FT_VARIANTS": "variants",
+    "TRACKED_READOUTS": "variants",
     "run_ir_ft_variants": "variants",
     "variants_table": "variants",
     "variants_history": "variants",

@@ -95,18 +95,26 @@ def _table_4_1_split(method: str, run: int, split, protocol: dict | None):
 
 
 def table_4_1_run(
-    heads, setup: Setup, methods: Sequence[str], run: int, protocol: dict | None
+    heads,
+    setup: Setup,
+    methods: Sequence[str],
+    run: int,
+    protocol: dict | None,
+    tracked_readouts: tuple[str, ...] = (),
 ) -> list[FitResult]:
     """Every method of Table 4.1 in run ``run`` (one split, or the protocol's folds).
 
     The methods of a run share their features (``setup``'s cache); only VGG-IR-FT keeps its
-    model.
+    model, fitted with ``tracked_readouts`` (see :func:`run_table_4_1`).
     """
     split = split_train_val_test(heads, seed=run) if protocol is None else None
     results = []
     for m in methods:
         parts, key, info = _table_4_1_split(m, run, split, protocol)
-        r = fit_predict(m, *parts, setup, seed=run, split_key=key, info=info)
+        extra = {}
+        if m == "VGG-IR-FT" and tracked_readouts:
+            extra["ir_overrides"] = {"tracked_readouts": tuple(tracked_readouts)}
+        r = fit_predict(m, *parts, setup, seed=run, split_key=key, info=info, **extra)
         if m != "VGG-IR-FT":
             r.model = None
         results.append(r)
@@ -115,7 +123,12 @@ def table_4_1_run(
 
 
 def run_table_4_1(
-    heads, setup: Setup, methods: Sequence[str] = METHODS, *, progress: bool = True
+    heads,
+    setup: Setup,
+    methods: Sequence[str] = METHODS,
+    *,
+    progress: bool = True,
+    tracked_readouts: Sequence[str] = (),
 ) -> list[FitResult]:
     """Table 4.1: every method, ``setup.sizes.runs`` times.
 
@@ -125,6 +138,12 @@ def run_table_4_1(
     the median fold for the others (the mean pose included), and the runs differ by their seeds
     only. Only VGG-IR-FT keeps its model (for its training history). The runs are independent
     and run side by side (:func:`hri_workbench.parallel.run_jobs`).
+
+    ``tracked_readouts`` (e.g. :data:`~.variants.TRACKED_READOUTS`) has VGG-IR-FT follow these
+    read-outs beside its own (``DeepIRConfig.tracked_readouts``): its results in the table are
+    unchanged, its training goes on until they have stopped too, and
+    :func:`~.variants.run_ir_ft_variants` reads those read-out variants off it instead of
+    training the network again.
     """
     s = setup.sizes
     protocol = fold_protocol(heads, s.folds, seed=0, progress=progress) if s.folds else None
@@ -135,6 +154,7 @@ def run_table_4_1(
             "methods": tuple(methods),
             "run": run,
             "protocol": protocol,
+            "tracked_readouts": tuple(tracked_readouts),
         }
         for run in range(s.runs)
     ]

@@ -38,7 +38,7 @@ from .baselines import CNNFeatures, HOGPyramid, make_cnn_svr, make_hog_ir, make_
 from .sizes import Chapter4Sizes
 from .thesis import ANGLES, METHODS
 
-__all__ = ["FitResult", "Setup", "fit_predict", "run_methods"]
+__all__ = ["FitResult", "Setup", "fit_predict", "fit_result", "run_methods"]
 
 
 @dataclass
@@ -322,13 +322,20 @@ def fit_predict(
     model, pred = _FITS[method](
         train, val, test, setup, seed=seed, n_components=n_components, key=key, **extra
     )
-    pred = np.asarray(pred, dtype=np.float64)
+    return fit_result(method, model, pred, test, seconds=time.perf_counter() - start, info=info)
+
+
+def fit_result(
+    method: str, model, predictions, test, *, seconds: float, info: dict | None = None
+) -> FitResult:
+    """The :class:`FitResult` of ``model``'s ``predictions`` of the test poses ``test.pose``."""
+    pred = np.asarray(predictions, dtype=np.float64)
     return FitResult(
         method=method,
         predictions=pred,
         errors=np.abs(pred - test.pose).mean(axis=1),
         mae=mae_per_angle(pred, test.pose, names=ANGLES),
-        seconds=time.perf_counter() - start,
+        seconds=seconds,
         model=model,
         info=dict(info or {}),
     )

@@ -19,7 +19,10 @@ The variants
 ``full Σ read-out``
     The network trained as in ``thesis``; the predicting GLLiM refitted with full Σ_k on the
     same features (``readout_covariance="full"``): Σ_k can then hold the residual that the
-    network's own pose error puts in span(A_k), which an isotropic Σ_k counts D times.
+    network's own pose error puts in span(A_k), which an isotropic Σ_k counts D times. Its
+    network follows the ``thesis`` one row for row (the M-network steps use the θ-step's GLLiM,
+    not the read-out), so Table 4.1's VGG-IR-FT tracks it (:data:`TRACKED_READOUTS`) and it is
+    read off that fit; only its early stopping (on its own validation MAE) differs.
 ``held-out read-out``
     The remedy of this workbench (not in the thesis): a quarter of the training images
     (:data:`HOLDOUT`) is kept out of the θ-steps and M-network steps, and the predicting GLLiM is
@@ -34,7 +37,8 @@ from collections.abc import Sequence
 import numpy as np
 import pandas as pd
 
-from .methods import FitResult, Setup, fit_predict
+from ..parallel import run_jobs
+from .methods import FitResult, Setup, fit_predict, fit_result
 from .protocol import split_train_val_test
 from .thesis import ANGLES
 
@@ -42,7 +46,9 @@ __all__ = [
     "HOLDOUT",
     "IR_FT_VARIANTS",
     "SMALL_D",
+    "TRACKED_READOUTS",
     "run_ir_ft_variants",
+    "variant_fit",
     "variants_history",
     "variants_table",
 ]
@@ -81,6 +87,32 @@ def _reusable(done: Sequence[FitResult], method: str, run: int) -> FitResult | N
     return None
 
 
+def _tracked_readout(overrides: dict) -> str | None:
+    """The read-out a variant changes, when that is all it changes (else None)."""
+    return overrides.get("readout_covariance") if set(overrides) == {"readout_covariance"} else None
+
+
+#: The read-outs of :data:`IR_FT_VARIANTS` that change nothing else: Table 4.1's VGG-IR-FT
+#: tracks them (``run_table_4_1(..., tracked_readouts=TRACKED_READOUTS)``) and
+#: :func:`run_ir_ft_variants` reads them off it instead of training the network again.
+TRACKED_READOUTS: tuple[str, ...] = tuple(
+    cov for _, o in IR_FT_VARIANTS.values() if (cov := _tracked_readout(o)) is not None
+)
+
+
+def variant_fit(heads, setup: Setup, run: int, method: str, name: str | None, overrides: dict):
+    """One fit of :func:`run_ir_ft_variants` on split ``run`` (a job of ``run_jobs``)."""
+    parts = split_train_val_test(heads, seed=run)
+    info = {"run": run} if name is None else {"run": run, "variant": name}
+    r = fit_predict(
+        method, *parts, setup, seed=run, split_key=("variants", run), info=info,
+        ir_overrides=overrides or None,
+    )  # fmt: skip
+    if method != "VGG-IR-FT":
+        r.model = None
+    return r
+
+
 def run_ir_ft_variants(
     heads,
     setup: Setup,
@@ -88,8 +120,12 @@ def run_ir_ft_variants(
     run: int = 0,
     variants: Sequence[str] | None = None,
     done: Sequence[FitResult] = (),
+    progress: bool = True,
 ) -> tuple[list[FitResult], FitResult]:
     """Fit VGG-IR-FT under each variant, and VGG-FCL-FT, on split ``run`` of ``heads``.
+
+    What Table 4.1 already fitted on this split is reused (``done``); the rest is trained side
+    by side (:func:`hri_workbench.parallel.run_jobs`).
 
     Parameters
     ----------
@@ -103,7 +139,11 @@ def run_ir_ft_variants(
     done : sequence of FitResult
         Table 4.1's results: its VGG-FCL-FT and VGG-IR-FT of run ``run`` without the fold
         protocol are this split's and seed's, and are reused (the ``thesis`` variant is Table
-        4.1's VGG-IR-FT) instead of trained again. Its VGG-IR-FT must have kept its model.
+        4.1's VGG-IR-FT) instead of trained again. Its VGG-IR-FT must have kept its model; a
+        read-out variant it tracked (:data:`TRACKED_READOUTS`) is read off it
+        (:meth:`~hri_workbench.regression.deep_ir.DeepInverseRegressor.with_readout`: the same
+        model as a training of its own, whose ``seconds`` are its rows' training time).
+    progress : bool
 
     Returns
     -------
@@ -115,26 +155,38 @@ def run_ir_ft_variants(
     unknown = [n for n in names if n not in IR_FT_VARIANTS]
     if unknown:
         raise ValueError(f"unknown variants {unknown}; known: {list(IR_FT_VARIANTS)}")
-    parts = split_train_val_test(heads, seed=run)
-    key = ("variants", run)
-    fcl = _reusable(done, "VGG-FCL-FT", run)
-    if fcl is None:
-        fcl = fit_predict("VGG-FCL-FT", *parts, setup, seed=run, split_key=key, info={"run": run})
-        fcl.model = None
-    out = []
+    test = split_train_val_test(heads, seed=run)[2]
+    old = _reusable(done, "VGG-IR-FT", run)
+    old = old if old is not None and old.model is not None else None
+    have, jobs = {}, []
     for name in names:
         overrides = dict(IR_FT_VARIANTS[name][1])
-        old = _reusable(done, "VGG-IR-FT", run) if not overrides else None
-        if old is not None and old.model is not None:
-            r = dataclasses.replace(old, info={**old.info, "variant": name})
-        else:
-            r = fit_predict(
-                "VGG-IR-FT", *parts, setup, seed=run, split_key=key,
-                info={"run": run, "variant": name}, ir_overrides=overrides,
+        cov = _tracked_readout(overrides)
+        if old is not None and not overrides:
+            have[name] = dataclasses.replace(old, info={**old.info, "variant": name})
+        elif old is not None and cov in getattr(old.model, "readouts_", {}):
+            model = old.model.with_readout(cov)
+            have[name] = fit_result(
+                "VGG-IR-FT", model, model.predict(test.images), test,
+                seconds=float(model.history_["seconds"].sum()),
+                info={**old.info, "variant": name},
             )  # fmt: skip
-        out.append(r)
+        else:
+            jobs.append({"method": "VGG-IR-FT", "name": name, "overrides": overrides})
+    fcl = _reusable(done, "VGG-FCL-FT", run)
+    if fcl is None:
+        jobs.insert(0, {"method": "VGG-FCL-FT", "name": None, "overrides": {}})
+    common = {"heads": heads, "setup": setup, "run": run}
+    fitted = run_jobs(
+        variant_fit, [{**common, **j} for j in jobs], desc="IR-FT variants", progress=progress
+    )
+    for job, r in zip(jobs, fitted, strict=True):
+        if job["name"] is None:
+            fcl = r
+        else:
+            have[job["name"]] = r
     setup._features.clear()
-    return out, fcl
+    return [have[n] for n in names], fcl
 
 
 def variants_table(results: Sequence[FitResult], fcl: FitResult) -> pd.DataFrame:

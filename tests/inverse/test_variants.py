@@ -42,7 +42,7 @@ def test_every_variant_is_fitted_beside_vgg_fcl_ft_on_the_same_split(heads, fake
     assert [r.info["variant"] for r in results] == list(variants.IR_FT_VARIANTS)
     assert [c[0] for c in fake_fits] == ["VGG-FCL-FT"] + ["VGG-IR-FT"] * len(results)
     assert all(c[1] == 1 for c in fake_fits)  # run 1's seed
-    assert [c[3] for c in fake_fits[1:]] == [v[1] for v in variants.IR_FT_VARIANTS.values()]
+    assert [c[3] or {} for c in fake_fits[1:]] == [v[1] for v in variants.IR_FT_VARIANTS.values()]
     table = variants.variants_table(results, fcl)
     assert list(table.index) == list(variants.IR_FT_VARIANTS)
     assert (table["VGG-FCL-FT mean"] == 5.0).all() and not table["beats VGG-FCL-FT"].any()
@@ -64,6 +64,39 @@ def test_table_4_1_fits_of_the_same_run_are_reused(heads, fake_fits, fit_result)
     assert got is fcl
     assert results[0].mae["mean"] == 6.0 and results[0].info["variant"] == "thesis"
     assert [c[0] for c in fake_fits] == ["VGG-IR-FT"]  # only the smaller D is fitted
+
+
+def test_a_read_out_variant_is_read_off_table_4_1s_tracked_fit(heads, fake_fits, fit_result):
+    assert variants.TRACKED_READOUTS == ("full",)  # the one variant that changes only the read-out
+    setup = methods.Setup(None, {}, hw.profile("ci").inverse)
+    test = split_train_val_test(heads, seed=0)[2]
+    asked = []
+
+    def with_readout(cov):
+        asked.append(cov)
+        out = _model(best=2)
+        out.history_["seconds"] = [1.0, 2.0, 4.0]
+        out.predict = lambda X: np.full((len(X), 3), 1.0)
+        return out
+
+    ir = fit_result("VGG-IR-FT", 0, len(test), 6.0)
+    ir.model = _model()
+    ir.model.readouts_ = {"full": object()}
+    ir.model.with_readout = with_readout
+    fcl = fit_result("VGG-FCL-FT", 0, len(test), 4.0)
+    results, _ = variants.run_ir_ft_variants(
+        heads, setup, run=0, variants=["thesis", "full Σ read-out"], done=[fcl, ir]
+    )
+    assert fake_fits == [] and asked == ["full"]  # nothing trained
+    full = results[1]
+    assert full.info == {"run": 0, "variant": "full Σ read-out"}
+    np.testing.assert_allclose(full.mae[["pitch", "yaw", "roll"]], np.abs(1.0 - test.pose).mean(0))
+    assert full.seconds == 7.0  # its rows' time, as a training of its own would take
+    assert variants.variants_table(results, fcl).loc["full Σ read-out", "kept iteration"] == 2
+    # without a tracked read-out on the reused fit, the variant is trained
+    del ir.model.readouts_
+    variants.run_ir_ft_variants(heads, setup, run=0, variants=["full Σ read-out"], done=[fcl, ir])
+    assert [(c[0], c[3]) for c in fake_fits] == [("VGG-IR-FT", {"readout_covariance": "full"})]
 
 
 def test_unknown_variant_and_misplaced_overrides_are_errors(heads):

@@ -68,11 +68,14 @@ def fit_deep_ir(
     θ-step of row t is thus both the model evaluated in row t and the E/M step of outer
     iteration t + 1 — unless one of the read-out options (``readout_covariance``,
     ``readout_holdout``, not in the thesis) fits another GLLiM to predict and to be evaluated
-    (``val_mae``; ``theta_val_mae`` is the θ-step's own). Full EM warm-starts from the
-    previous θ-step's E-step posteriors. Each row also holds :func:`~.diagnostics.diagnostics`
-    of its θ-step (the share of the residual in span(A_k), the spectrum of A_kᵀ Σ_k⁻¹ A_k, a
-    ridge probe of the features): how the degenerate solution of eq. 4.9 shows itself
-    (issue 18).
+    (``val_mae``; ``theta_val_mae`` is the θ-step's own). Each read-out of
+    ``tracked_readouts`` (an option, not in the thesis) is refitted after every θ-step too and
+    early-stops on its own: the loop then goes on until every read-out has stopped, the
+    predicting one's rows, kept network and GLLiM unchanged (``readouts_``). Full EM
+    warm-starts from the previous θ-step's E-step posteriors. Each row also holds
+    :func:`~.diagnostics.diagnostics` of its θ-step (the share of the residual in span(A_k),
+    the spectrum of A_kᵀ Σ_k⁻¹ A_k, a ridge probe of the features): how the degenerate
+    solution of eq. 4.9 shows itself (issue 18).
 
     Parameters
     ----------
@@ -84,7 +87,7 @@ def fit_deep_ir(
     -------
     dict
         ``net_``, ``gllim_``, ``pca_``, ``initial_posteriors_``, ``posteriors_``,
-        ``history_``, ``best_iteration_``, ``stopped_early_`` (see
+        ``history_``, ``best_iteration_``, ``stopped_early_``, ``readouts_`` (see
         :class:`~.estimator.DeepInverseRegressor`).
     """
 
@@ -107,6 +110,9 @@ def fit_deep_ir(
 
     rows, posteriors_used = [], []
     best = _Best()
+    # read-outs followed beside the predicting one (``tracked_readouts``, an option)
+    tracked = {cov: _Tracked(config) for cov in config.tracked_readouts}
+    primary_rows = None  # the rows of the predicting read-out, once its patience has ended
     bar = progress_bar(
         total=config.max_outer + 1, desc="outer iterations", disable=not config.progress
     )
@@ -146,16 +152,28 @@ def fit_deep_ir(
                 "seconds": time.perf_counter() - t0,
             }
         )
+        for cov, track in tracked.items():
+            if not track.done:
+                other = _readout(
+                    dataclasses.replace(config, readout_covariance=cov), model, x, y, hold
+                )
+                other_val = math.nan if val_x is None else mae(other, val_x, val_y)
+                track.update(t, mae(other, x, y_raw), other_val, other, net, val_x is None)
         bar.update(1)
         bar.set_postfix(val_mae=f"{val_mae:.4g}", loss=f"{net_loss:.4g}")
 
         # d. keep the best network + GLLiM; stop after `patience` rows without improvement
-        best.update(t, val_mae, readout, net, always=val_images is None)
-        if best.bad_rows >= config.patience:
-            best.stopped_early = t < config.max_outer
+        if primary_rows is None:
+            best.update(t, val_mae, readout, net, always=val_images is None)
+            if best.bad_rows >= config.patience:
+                best.stopped_early = t < config.max_outer
+                primary_rows = t + 1
+        if primary_rows is not None and all(track.done for track in tracked.values()):
             break
     finish(bar)  # full even when early stopping ended it
-
+    primary_rows = len(rows) if primary_rows is None else primary_rows
+    history = pd.DataFrame(rows, columns=list(HISTORY_COLUMNS))
+    readouts = {cov: track.result(history, posteriors_used) for cov, track in tracked.items()}
     net.load_state_dict(best.state)
     net.eval()
     return {
@@ -163,10 +181,11 @@ def fit_deep_ir(
         "gllim_": best.gllim,
         "pca_": pca,
         "initial_posteriors_": theta_step.mu0,
-        "posteriors_": posteriors_used,
-        "history_": pd.DataFrame(rows, columns=list(HISTORY_COLUMNS)),
+        "posteriors_": posteriors_used[: primary_rows - 1],
+        "history_": history.iloc[:primary_rows].copy(),
         "best_iteration_": int(best.row),
         "stopped_early_": best.stopped_early,
+        "readouts_": readouts,
     }
 
 
@@ -348,3 +367,33 @@ class _Best:
             self.bad_rows = 0
         else:
             self.bad_rows += 1
+
+
+class _Tracked:
+    """A read-out followed beside the predicting one (``tracked_readouts``): its rows and best."""
+
+    def __init__(self, config: DeepIRConfig) -> None:
+        self.config, self.best, self.rows, self.done = config, _Best(), [], False
+
+    def update(self, row: int, train_mae: float, val_mae: float, gllim, net, always: bool) -> None:
+        """Record row ``row``; early-stop exactly as the predicting read-out would."""
+        self.rows.append({"train_mae": train_mae, "val_mae": val_mae})
+        self.best.update(row, val_mae, gllim, net, always=always)
+        if self.best.bad_rows >= self.config.patience:
+            self.best.stopped_early, self.done = row < self.config.max_outer, True
+        elif row == self.config.max_outer:
+            self.done = True
+
+    def result(self, history: pd.DataFrame, posteriors: list) -> dict:
+        """An entry of ``readouts_``: the history with its own MAEs, its kept row and model."""
+        own = history.iloc[: len(self.rows)].copy()
+        for column in ("train_mae", "val_mae"):
+            own[column] = [r[column] for r in self.rows]
+        return {
+            "state": self.best.state,
+            "gllim": self.best.gllim,
+            "history": own,
+            "posteriors": posteriors[: len(self.rows) - 1],
+            "best_iteration": int(self.best.row),
+            "stopped_early": self.best.stopped_early,
+        }

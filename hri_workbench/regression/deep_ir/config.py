@@ -86,6 +86,15 @@ class DeepIRConfig:
         K-means + GMM start) on their features instead: residuals the network was not fitted
         to, so that Σ_k measures its real error. 0 (the thesis) uses every image for
         everything. Not in the thesis (issue 18).
+    tracked_readouts : tuple of {"iso", "diag", "full"}
+        Read-outs followed beside the predicting one, as ``readout_covariance`` would fit them
+        (on the same features, from the θ-step's posteriors), each with its own validation MAE,
+        kept row and patience; the outer loop runs until each has stopped, and the predicting
+        read-out's history, kept row and model are those of a fit without them.
+        :meth:`~.estimator.DeepInverseRegressor.with_readout` then gives, for each, the model a
+        fit with ``readout_covariance`` set to it gives, without training the network again
+        (the network steps use the θ-step, not the read-out). Not in the thesis: it saves a
+        training per read-out variant (issue 18). Empty by default.
     pca_max_images : int or None
         Fit the initial PCA on at most this many training images (a random subset); ``None``:
         all of them.
@@ -108,6 +117,7 @@ class DeepIRConfig:
     whiten_pca: bool = False  # thesis §4.5 and DMLIR PCA_init.py: the raw PCA scores
     readout_covariance: str | None = None  # not in the thesis: the θ-step's GLLiM predicts
     readout_holdout: float = 0.0  # not in the thesis: every training image for everything
+    tracked_readouts: tuple[str, ...] = ()  # not in the thesis: no read-out beside the θ-step's
     pca_max_images: int | None = None
     seed: int = 0
     progress: bool = True
@@ -129,6 +139,13 @@ class DeepIRConfig:
         if self.readout_covariance is not None:
             check_choice(self.readout_covariance, "readout_covariance", ("iso", "diag", "full"))
         check_real(self.readout_holdout, "readout_holdout", low=0, high=1, high_open=True)
+        if isinstance(self.tracked_readouts, str):
+            raise ValueError(
+                f"tracked_readouts must be a tuple of covariance types, got the string "
+                f"{self.tracked_readouts!r}; write ({self.tracked_readouts!r},)"
+            )
+        for cov in self.tracked_readouts:
+            check_choice(cov, "tracked_readouts", ("iso", "diag", "full"))
         for name in ("em_tol", "reg_covar"):
             check_real(getattr(self, name), name, low=0)
         if not isinstance(self.network, TrainConfig):

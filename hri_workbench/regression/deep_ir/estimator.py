@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 
 import numpy as np
@@ -56,6 +57,11 @@ class DeepInverseRegressor(RegressorMixin, BaseEstimator):
         The row whose network and GLLiM are kept (lowest validation MAE; the last row without
         validation data).
     stopped_early_ : bool
+    readouts_ : dict
+        For each read-out of ``config.tracked_readouts``: its ``history`` (with its own
+        ``train_mae`` and ``val_mae``), ``best_iteration``, ``stopped_early``, the kept
+        network's ``state`` and ``gllim``, the ``posteriors`` of its rows; see
+        :meth:`with_readout`. Empty without tracked read-outs.
     target_mean_, target_scale_ : ndarray (L,)
     """
 
@@ -123,6 +129,41 @@ class DeepInverseRegressor(RegressorMixin, BaseEstimator):
             setattr(self, name, value)
         self.n_features_in_ = int(np.prod(X.shape[1:]))
         return self
+
+    def with_readout(self, covariance: str) -> DeepInverseRegressor:
+        """The model of a fit with ``readout_covariance=covariance``, from a tracked read-out.
+
+        The network's training does not depend on the read-out (the M-network steps use the
+        θ-step's GLLiM), so a fit with ``config.tracked_readouts`` containing ``covariance``
+        already went through every row such a fit would: this returns a new estimator with
+        that read-out's kept network, GLLiM, history and kept row (this one is unchanged).
+
+        Raises
+        ------
+        ValueError
+            When ``covariance`` was not tracked by this fit.
+        """
+        tracked = getattr(self, "readouts_", None)
+        if tracked is None:
+            raise RuntimeError("this DeepInverseRegressor is not fitted yet: call fit first")
+        if covariance not in tracked:
+            raise ValueError(
+                f"read-out {covariance!r} was not tracked by this fit (config.tracked_readouts "
+                f"= {tuple(tracked)})"
+            )
+        r = tracked[covariance]
+        out = copy.copy(self)
+        out.config = dataclasses.replace(
+            self.config, readout_covariance=covariance, tracked_readouts=()
+        )
+        out.net_ = copy.deepcopy(self.net_)
+        out.net_.load_state_dict(r["state"])
+        out.net_.eval()
+        out.gllim_, out.history_ = r["gllim"], r["history"].copy()
+        out.posteriors_ = list(r["posteriors"])
+        out.best_iteration_, out.stopped_early_ = r["best_iteration"], r["stopped_early"]
+        out.readouts_ = {}
+        return out
 
     def features(self, X) -> np.ndarray:
         """The features x = φ(i) that the GLLiM sees, (N, D)."""

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from hri_workbench.regression.deep_ir import (
@@ -128,3 +129,43 @@ def test_the_m_network_step_moves_the_residual_into_span_a(heads, tiny_config, t
     h = DeepInverseRegressor(tiny_backbone, cfg).fit(X, y, Xv, yv).history_
     assert h["span_share"].iloc[0] < 2 * h["span_share_independent"].iloc[0]
     assert h["span_share"].iloc[1:].max() > 0.6
+
+
+def test_a_tracked_read_out_is_the_fit_with_that_read_out(heads, tiny_config, tiny_backbone):
+    X, y, Xv, yv = heads
+    kw = dict(max_outer=4, frozen_e_steps=1, patience=1)
+
+    def fit(**more):
+        return DeepInverseRegressor(tiny_backbone, tiny_config(**kw, **more)).fit(X, y, Xv, yv)
+
+    def same_fit(a, b):
+        keep = [c for c in HISTORY_COLUMNS if c != "seconds"]
+        pd.testing.assert_frame_equal(a.history_[keep], b.history_[keep])
+        assert (a.best_iteration_, a.stopped_early_) == (b.best_iteration_, b.stopped_early_)
+        assert a.gllim_.covariance_type == b.gllim_.covariance_type
+        assert len(a.posteriors_) == len(b.posteriors_) == len(a.history_) - 1
+        np.testing.assert_allclose(a.predict(Xv), b.predict(Xv), rtol=1e-6, atol=1e-6)
+
+    plain, full, diag = fit(), fit(readout_covariance="full"), fit(readout_covariance="diag")
+    # the two cases: a tracked read-out that stops before the predicting one, and one after it
+    assert len(full.history_) < len(plain.history_) and len(full.history_) < len(diag.history_)
+    first = fit(tracked_readouts=("full",))
+    second = fit(readout_covariance="full", tracked_readouts=("diag",))
+    # the predicting read-out is untouched by the read-outs tracked beside it ...
+    same_fit(first, plain)
+    same_fit(second, full)
+    # ... and each tracked one is the fit with that read-out, without training the network again
+    same_fit(first.with_readout("full"), full)
+    same_fit(second.with_readout("diag"), diag)
+    assert first.with_readout("full").config.readout_covariance == "full"
+    same_fit(first, plain)  # with_readout left it as it was
+    with pytest.raises(ValueError, match=r"read-out 'iso' was not tracked by this fit"):
+        first.with_readout("iso")
+    assert plain.readouts_ == {}
+
+
+def test_tracked_read_out_errors(tiny_config):
+    with pytest.raises(ValueError, match=r"a tuple of covariance types.*\('full',\)"):
+        tiny_config(tracked_readouts="full")
+    with pytest.raises(ValueError, match="tracked_readouts"):
+        tiny_config(tracked_readouts=("spherical",))
