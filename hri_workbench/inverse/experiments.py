@@ -129,6 +129,7 @@ def run_table_4_1(
     *,
     progress: bool = True,
     tracked_readouts: Sequence[str] = (),
+    tracked_runs: Sequence[int] = (0,),
 ) -> list[FitResult]:
     """Table 4.1: every method, ``setup.sizes.runs`` times.
 
@@ -139,11 +140,14 @@ def run_table_4_1(
     only. Only VGG-IR-FT keeps its model (for its training history). The runs are independent
     and run side by side (:func:`hri_workbench.parallel.run_jobs`).
 
-    ``tracked_readouts`` (e.g. :data:`~.variants.TRACKED_READOUTS`) has VGG-IR-FT follow these
-    read-outs beside its own (``DeepIRConfig.tracked_readouts``): its results in the table are
-    unchanged, its training goes on until they have stopped too, and
-    :func:`~.variants.run_ir_ft_variants` reads those read-out variants off it instead of
-    training the network again.
+    ``tracked_readouts`` (e.g. :data:`~.variants.TRACKED_READOUTS`) has VGG-IR-FT of the runs
+    ``tracked_runs`` (default run 0, the split of the variants table) follow these read-outs
+    beside its own (``DeepIRConfig.tracked_readouts``): its results in the table are unchanged,
+    its training goes on until they have stopped too, and :func:`~.variants.run_ir_ft_variants`
+    reads those read-out variants off it instead of training the network again. Only the runs
+    the variants table uses need them: a tracked read-out costs a GLLiM fit per outer iteration
+    (full Σ_k: D × D per component) and, when it stops after the θ-step's own, the rows in
+    between.
     """
     s = setup.sizes
     protocol = fold_protocol(heads, s.folds, seed=0, progress=progress) if s.folds else None
@@ -154,7 +158,7 @@ def run_table_4_1(
             "methods": tuple(methods),
             "run": run,
             "protocol": protocol,
-            "tracked_readouts": tuple(tracked_readouts),
+            "tracked_readouts": tuple(tracked_readouts) if run in tracked_runs else (),
         }
         for run in range(s.runs)
     ]

@@ -51,6 +51,25 @@ def test_table_4_1_pairs_every_method_on_each_runs_split(heads, monkeypatch, fit
     assert [r.model is None for r in out] == [True, False] * sizes.runs  # VGG-IR-FT keeps its model
 
 
+def test_only_the_tracked_runs_vgg_ir_ft_tracks_read_outs(heads, monkeypatch, fit_result):
+    overrides = []
+
+    def fake(method, *parts, info=None, ir_overrides=None, **kw):
+        overrides.append((method, info["run"], ir_overrides))
+        return fit_result(method, info["run"], len(parts[2]), 1.0)
+
+    monkeypatch.setattr(c4, "fit_predict", fake)
+    setup = c4.Setup(None, {}, hw.profile("ci").inverse)
+    methods_ = ["HOG-SVR", "VGG-IR-FT"]
+    c4.run_table_4_1(heads, setup, methods_, progress=False, tracked_readouts=("full",))
+    assert overrides == [
+        ("HOG-SVR", 0, None),
+        ("VGG-IR-FT", 0, {"tracked_readouts": ("full",)}),  # run 0: the variants table's split
+        ("HOG-SVR", 1, None),
+        ("VGG-IR-FT", 1, None),
+    ]
+
+
 def test_table_4_1_with_folds_takes_the_best_fold_for_hog_and_the_median_for_the_rest(
     heads, monkeypatch, fit_result
 ):
