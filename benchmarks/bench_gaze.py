@@ -13,7 +13,10 @@ The simulated environment (Appendix A.1), the NAO scene and one DQN training (§
    head-camera frames per second at 640 × 480 (TinyRenderer), in the scene and in a fixed scene
    of NAO, a floor and three person-sized boxes. The aim is ≥ 200 steps/s and ≥ 10 frames/s
    (NAOLab's rate, §3.6.3).
-3. ``--train``: the wall time of one LFNet training (default 150 000 environment steps, the
+3. The recorded environment (:class:`~hri_workbench.gaze.recorded.RecordedGazeEnv`, §3.6.3) on
+   the synthetic AVDIAR analogue: steps per second with 64 environments (and 1), process CPU
+   time so that the rate is per core whatever the load. The aim is ≥ 20 000 steps/s with 64.
+4. ``--train``: the wall time of one LFNet training (default 150 000 environment steps, the
    thesis's length; the thesis: "approximately 45 minutes" on its CPU) with the default
    :class:`~hri_workbench.gaze.dqn.DQNConfig`, on both cores.
 
@@ -41,6 +44,7 @@ from hri_workbench.gaze.dqn import DQNConfig, train_dqn
 from hri_workbench.gaze.env import SimulatedGazeEnv, SingleGazeEnv
 from hri_workbench.gaze.nao.env import NaoGazeEnv
 from hri_workbench.gaze.nao.robot import IMAGE_SIZE, NaoRobot
+from hri_workbench.gaze.recorded import RecordedGazeEnv
 
 
 def env_rate(n_envs: int, steps: int, single: bool = False) -> float:
@@ -64,6 +68,18 @@ def env_rate(n_envs: int, steps: int, single: bool = False) -> float:
     for a in actions:
         env.step(a)
     return vector_steps * n_envs / (time.perf_counter() - start)
+
+
+def recorded_rate(n_envs: int, steps: int) -> float:
+    """Recorded-environment steps per CPU second of this process (random actions)."""
+    env = RecordedGazeEnv(n_envs, seed=0)
+    env.reset(seed=0)
+    vector_steps = max(1, steps // n_envs)
+    actions = np.random.default_rng(0).integers(0, 5, (vector_steps, n_envs))
+    start = time.process_time()
+    for a in actions:
+        env.step(a)
+    return vector_steps * n_envs / (time.process_time() - start)
 
 
 def nao_rates(steps: int = 300, frames: int = 20) -> tuple[float, float]:
@@ -140,6 +156,11 @@ def main() -> None:
     print(f"SingleGazeEnv            {single:10.0f} steps/s")
     print(f"SimulatedGazeEnv(1)      {one:10.0f} steps/s")
     print(f"SimulatedGazeEnv(256)    {many:10.0f} steps/s  ({many / one:.0f}x one environment)")
+    recorded_rate(8, 1_000)  # warm up: the data set is generated (cached) and loaded once
+    rec_one = recorded_rate(1, args.steps // 20)
+    rec_many = recorded_rate(64, args.steps)
+    print(f"RecordedGazeEnv(1)       {rec_one:10.0f} steps/s (CPU time)")
+    print(f"RecordedGazeEnv(64)      {rec_many:10.0f} steps/s (CPU time)")
     nao_steps, nao_frames = nao_rates()
     print(f"NaoGazeEnv               {nao_steps:10.0f} steps/s (no rendering)")
     print(f"NAO head camera 640x480  {nao_frames:10.1f} frames/s (in the scene)")

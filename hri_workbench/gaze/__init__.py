@@ -7,7 +7,8 @@ networks (:mod:`.networks`, §3.4) and their training (:mod:`.dqn`, §3.3, with
 (:mod:`.policies`), one evaluation protocol for all policies (:mod:`.evaluation`), the geometry
 derived from NAO (:mod:`.geometry`), the notebook's experiments (:mod:`.experiments`, :mod:`.runs`),
 the thesis's numbers and claims (:mod:`.thesis`) and figures (:mod:`.plots`); part 2's NAO
-scene in :mod:`.nao`. Submodules load on first use.
+scene in :mod:`.nao`; ``hw.gaze.RecordedGazeEnv``, the recorded sequences of §3.6.1
+(:mod:`.recorded`, on :mod:`hri_workbench.data.avdiar`). Submodules load on first use.
 """
 
 from __future__ import annotations
@@ -18,6 +19,8 @@ from . import sizes as sizes  # registers hw.profile().gaze
 _EXPORTS = {
     "SimulatedGazeEnv": "env",
     "SingleGazeEnv": "env",
+    "RecordedGazeEnv": "recorded",
+    "SingleRecordedGazeEnv": "recorded",
     "PeopleConfig": "config",
     "PerceptionConfig": "config",
     "gaze_spaces": "contract",
@@ -47,6 +50,7 @@ _SUBMODULES = (
     "plots",
     "policies",
     "poses",
+    "recorded",
     "replay",
     "runs",
     "thesis",

@@ -1,7 +1,7 @@
 """The gaze-control contract that every environment of chapter 3 keeps (§3.3, eq. 3.1).
 
 :class:`~.env.SimulatedGazeEnv` (Appendix A.1), :class:`~.nao.env.NaoGazeEnv` (§3.6.2) and the
-coming ``RecordedGazeEnv`` (§3.6.1) are interchangeable for an agent because they share:
+:class:`~.recorded.RecordedGazeEnv` (§3.6.1) are interchangeable for an agent because they share:
 
 * **the spaces** (:func:`gaze_spaces`): an observation O_t = (Θ_t, V_t, W_t) is a dict of
   ``"motor"`` (the head orientation θ_t in field units, float32 (2,)), ``"visual"`` (the J

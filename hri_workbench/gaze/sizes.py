@@ -36,6 +36,11 @@ class Chapter3Sizes:
         Part 2: the seeded episodes every policy meets in the NAO scene, and their length.
     figure_steps : int
         Steps of the episode drawn in Fig. 3.3 (random actions).
+    avdiar_sequences : (int, int)
+        Training and test sequences of the synthetic AVDIAR analogue (the thesis: 16 and 10,
+        §3.6.3; each doubled by flipping).
+    avdiar_seconds : float
+        Length of each synthetic sequence (20.2 s: 100 decisions every 5 frames, §3.6.3).
     """
 
     train_steps: int
@@ -52,6 +57,8 @@ class Chapter3Sizes:
     nao_episodes: int
     nao_episode_steps: int
     figure_steps: int = 30
+    avdiar_sequences: tuple[int, int] = (16, 10)
+    avdiar_seconds: float = 20.2
 
     def __post_init__(self) -> None:
         if self.eval_steps % self.episode_steps:
@@ -78,6 +85,7 @@ register_sizes(
             episode_steps=100,
             nao_episodes=2,
             nao_episode_steps=20,
+            avdiar_sequences=(4, 2),
         ),
         "class": Chapter3Sizes(
             train_steps=30_000,
