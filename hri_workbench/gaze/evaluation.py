@@ -22,6 +22,11 @@ A policy acts in all ``env.num_envs`` environments at once:
     Needed for ``speed="infinite"`` only: the head orientations (n_envs, 2) to jump to with
     ``env.step_to`` (§3.6.5).
 
+``bind(env)``
+    Optional: called once before the run with the environment, whose ``view_half`` and
+    ``step_size`` (field units) a handcrafted rule reads (the recorded environment's differ
+    from the simulator's).
+
 A trained :class:`~.dqn.Agent` is accepted too (anything with a ``policy(n_envs)`` method): its
 :class:`~.greedy.GreedyPolicy` acts, which restarts its observation windows itself at episode
 ends.
@@ -165,6 +170,8 @@ def evaluate(
     n = env.num_envs
     if callable(getattr(policy, "policy", None)):  # a trained agent: its greedy policy
         policy = policy.policy(n)
+    if callable(getattr(policy, "bind", None)):  # a handcrafted rule: the env's view and steps
+        policy.bind(env)
     act = policy.act if speed == "equal" else policy.act_target
     command = env.step if speed == "equal" else env.step_to
     reset_done = getattr(policy, "reset_done", None)

@@ -102,7 +102,7 @@ def limb_detected(visual) -> np.ndarray:
     return np.asarray(visual)[..., list(LIMBS)].astype(bool).any(axis=(1, 2, 3))
 
 
-def face_target(visual, theta) -> tuple[np.ndarray, np.ndarray]:
+def face_target(visual, theta, view_half=VIEW_HALF) -> tuple[np.ndarray, np.ndarray]:
     """Mean field position of the cells holding a face landmark, and whether there is any.
 
     The grid carries no identity (V_t gathers the landmarks of all persons, §3.3), so the
@@ -116,7 +116,7 @@ def face_target(visual, theta) -> tuple[np.ndarray, np.ndarray]:
     """
     theta = np.asarray(theta, dtype=np.float64)
     mask = face_cells(visual)  # (n, K, L)
-    centres = cell_centres(theta)  # (n, K, L, 2)
+    centres = cell_centres(theta, mask.shape[1:3], view_half)  # (n, K, L, 2)
     count = mask.sum(axis=(1, 2))
     total = (centres * mask[..., None]).sum(axis=(1, 2))
     has = count > 0
@@ -139,12 +139,12 @@ def _nearest_column(allowed, u) -> tuple[np.ndarray, np.ndarray]:
     return dist.argmin(axis=1), allowed.any(axis=1)
 
 
-def _reached(theta, target) -> np.ndarray:
+def _reached(theta, target, step=_STEP) -> np.ndarray:
     """Whether ``target`` is within half a step of θ on both axes.
 
     Where :func:`~.geometry.action_towards` says "stay". Broadcasts; NaN targets are not reached.
     """
-    d = np.abs(np.asarray(target) - np.asarray(theta)) / _STEP
+    d = np.abs(np.asarray(target) - np.asarray(theta)) / step
     return (d <= 0.5).all(axis=-1)
 
 
@@ -171,11 +171,29 @@ class HandcraftedPolicy:
     """
 
     name = "handcrafted"
+    #: The view's half-size and the head step in field units: the simulator's (:mod:`.geometry`)
+    #: until :meth:`bind` reads an environment's.
+    view_half: np.ndarray = np.asarray(VIEW_HALF, dtype=np.float64)
+    step: np.ndarray = _STEP
 
     def __init__(self, seed=None):
         self.seed = seed
         self.rng = np.random.default_rng(seed)
         self.n_envs: int | None = None
+
+    def bind(self, env) -> HandcraftedPolicy:
+        """Use ``env``'s view size and head step (``env.view_half``, ``env.step_size``).
+
+        The recorded environment's window and steps differ from the simulator's in field
+        units (:mod:`.recorded`); :func:`~.evaluation.evaluate` calls this. Returns ``self``.
+        """
+        view_half = getattr(env, "view_half", None)
+        step = getattr(env, "step_size", None)
+        if view_half is not None:
+            self.view_half = np.asarray(view_half, dtype=np.float64).reshape(2)
+        if step is not None:
+            self.step = np.asarray(step, dtype=np.float64).reshape(2)
+        return self
 
     # -- memory ------------------------------------------------------------------------------
     def reset(self, obs, seed=None) -> None:
@@ -229,7 +247,7 @@ class HandcraftedPolicy:
         One step per time step like the agent (:func:`~.geometry.action_towards`).
         """
         theta = _theta(obs)
-        return action_towards(theta, self.target(obs, info))
+        return action_towards(theta, self.target(obs, info), self.step)
 
     def act_target(self, obs, info=None) -> np.ndarray:
         """*Infinite* speed (§3.6.5): :meth:`target` clipped to the reachable field [−1, 1]².
@@ -249,7 +267,7 @@ class HandcraftedPolicy:
         speed the head therefore moves by the same single random step.
         """
         a = self.rng.integers(0, len(ACTIONS), size=theta.shape[0])
-        return theta + _DELTAS[a]
+        return theta + action_deltas(self.step)[a]
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}(seed={self.seed!r})"
@@ -297,31 +315,40 @@ class BanPolicy(HandcraftedPolicy):
         of the last lit audio column (remembered per environment across steps, updated at
         every step with speech, faces visible or not; with several lit columns, the one
         nearest to the head's u). Vertical: the current v — the speech detector gives no
-        elevation (§3.6.3, A.1). Once there the head stays (the rule gives nothing more).
+        elevation (§3.6.3, A.1) — except where the audio map has rows (the recorded
+        environment's 2-D map, §3.6.5): there the mean height of the column's lit cells.
+        Once there the head stays (the rule gives nothing more).
         Before any speech in the episode: *Rand*.
     """
 
     FALLBACKS = ("rand", "center", "body", "audio")
 
-    def __init__(self, fallback: str = "rand", seed=None, up_jump: float = VIEW_HEIGHT):
+    def __init__(self, fallback: str = "rand", seed=None, up_jump: float | None = None):
         fallback = fallback.lower()
         if fallback not in self.FALLBACKS:
             raise ValueError(f"fallback must be one of {self.FALLBACKS}, got {fallback!r}")
-        if not up_jump > 0:
+        if up_jump is not None and not up_jump > 0:
             raise ValueError(f"up_jump must be positive, got {up_jump}")
         self.fallback = fallback
-        self.up_jump = float(up_jump)
+        self._up_jump = None if up_jump is None else float(up_jump)
         self.name = f"Ban+{fallback.capitalize()}"
         super().__init__(seed=seed)
 
+    @property
+    def up_jump(self) -> float:
+        """*Body*'s jump at infinite speed: ``up_jump``, or the view's height by default."""
+        return self._up_jump if self._up_jump is not None else 2.0 * float(self.view_half[1])
+
     def _init_memory(self, n):
         self.speaker_u = np.full(n, np.nan)  # "audio": u of the last detected speaker
+        self.speaker_v = np.full(n, np.nan)  # and v, where the audio map has rows
 
     def _clear_memory(self, mask):
         self.speaker_u[mask] = np.nan
+        self.speaker_v[mask] = np.nan
 
     def _target(self, obs, theta):
-        face_pos, has_face = face_target(obs["visual"], theta)
+        face_pos, has_face = face_target(obs["visual"], theta, self.view_half)
         random_step = self._random_step(theta)  # drawn at every call (see the base class)
         if self.fallback == "rand":
             fallback = random_step
@@ -331,11 +358,19 @@ class BanPolicy(HandcraftedPolicy):
             up = theta + np.array([0.0, self.up_jump])
             fallback = np.where(limb_detected(obs["visual"])[:, None], up, random_step)
         else:  # "audio"
-            col, speech = _nearest_column(lit_columns(obs["audio"]), theta[:, 0])
-            centres = audio_column_centres(np.asarray(obs["audio"]).shape[1])
+            audio = np.asarray(obs["audio"]).astype(bool)
+            col, speech = _nearest_column(lit_columns(audio), theta[:, 0])
+            centres = audio_column_centres(audio.shape[1])
             self.speaker_u = np.where(speech, centres[col], self.speaker_u)
+            # a 2-D audio map (the recorded environment's) also gives the speaker's height
+            column = audio[np.arange(len(col)), col]  # (n, L)
+            rows = 1.0 - (np.arange(audio.shape[2]) + 0.5) * 2.0 / audio.shape[2]
+            partial = speech & column.any(1) & ~column.all(1)
+            height = (column * rows).sum(1) / np.maximum(column.sum(1), 1)
+            self.speaker_v = np.where(partial, height, np.where(speech, np.nan, self.speaker_v))
             known = ~np.isnan(self.speaker_u)
-            towards = np.stack([np.where(known, self.speaker_u, theta[:, 0]), theta[:, 1]], -1)
+            v = np.where(np.isnan(self.speaker_v), theta[:, 1], self.speaker_v)
+            towards = np.stack([np.where(known, self.speaker_u, theta[:, 0]), v], -1)
             fallback = np.where(known[:, None], towards, random_step)
         return np.where(has_face[:, None], face_pos, fallback)
 
@@ -407,11 +442,16 @@ class BennewitzPolicy(HandcraftedPolicy):
 
     name = "Bennewitz"
 
-    def __init__(self, seed=None, walk_jump: float = VIEW_HEIGHT):
-        if not walk_jump > 0:
+    def __init__(self, seed=None, walk_jump: float | None = None):
+        if walk_jump is not None and not walk_jump > 0:
             raise ValueError(f"walk_jump must be positive, got {walk_jump}")
-        self.walk_jump = float(walk_jump)
+        self._walk_jump = None if walk_jump is None else float(walk_jump)
         super().__init__(seed=seed)
+
+    @property
+    def walk_jump(self) -> float:
+        """The vertical walk's jump at infinite speed: ``walk_jump``, or the view's height."""
+        return self._walk_jump if self._walk_jump is not None else 2.0 * float(self.view_half[1])
 
     def _init_memory(self, n):
         self.face_pos = np.full((n, 2), np.nan)  # last seen face centroid
@@ -431,9 +471,9 @@ class BennewitzPolicy(HandcraftedPolicy):
             self.col_height = np.full((n, n_cols), np.nan)
 
         # observations of this step
-        face_pos, has_face = face_target(visual, theta)
+        face_pos, has_face = face_target(visual, theta, self.view_half)
         mask = face_cells(visual)  # (n, K, L)
-        cells = cell_centres(theta)  # (n, K, L, 2)
+        cells = cell_centres(theta, mask.shape[1:3], self.view_half)  # (n, K, L, 2)
         col_of_cell = audio_columns(cells[..., 0], n_cols)[0]  # (n, K, L)
         onehot = (col_of_cell[..., None] == np.arange(n_cols)) & mask[..., None]  # (n,K,L,C)
         count = onehot.sum(axis=(1, 2))  # (n, C)
@@ -445,16 +485,16 @@ class BennewitzPolicy(HandcraftedPolicy):
         self.face_pos = np.where(has_face[:, None], face_pos, self.face_pos)
         self.col_height = np.where(count > 0, height, self.col_height)
         gone = ~has_face
-        self.face_pos[gone & _reached(theta, self.face_pos)] = np.nan
+        self.face_pos[gone & _reached(theta, self.face_pos, self.step)] = np.nan
         remembered = np.stack([np.broadcast_to(centres, (n, n_cols)), self.col_height], -1)
-        self.col_height[gone[:, None] & _reached(theta[:, None, :], remembered)] = np.nan
+        self.col_height[gone[:, None] & _reached(theta[:, None, :], remembered, self.step)] = np.nan
 
         # 1. speech
-        outside = np.abs(centres[None, :] - theta[:, :1]) > VIEW_HALF[0]
+        outside = np.abs(centres[None, :] - theta[:, :1]) > self.view_half[0]
         col, speech = _nearest_column(lit & (outside | gone[:, None]), theta[:, 0])
         src_u = centres[col]
         known_v = self.col_height[np.arange(n), col]
-        aligned = np.abs(src_u - theta[:, 0]) <= 0.5 * _STEP[0]
+        aligned = np.abs(src_u - theta[:, 0]) <= 0.5 * self.step[0]
         vstep = np.where(aligned, 1.0, 0.0) * self._vertical_step(theta[:, 1], vdir)
         src_v = np.where(np.isnan(known_v), theta[:, 1] + vstep, known_v)
         speech_target = np.stack([src_u, src_v], -1)
@@ -472,7 +512,7 @@ class BennewitzPolicy(HandcraftedPolicy):
         ``walk_jump`` long (at equal speed :func:`~.geometry.action_towards` turns it into one ↑ or
         ↓).
         """
-        leaves = np.abs(v + vdir * _STEP[1]) > 1.0
+        leaves = np.abs(v + vdir * self.step[1]) > 1.0
         return np.where(leaves, -vdir, vdir) * self.walk_jump
 
 
