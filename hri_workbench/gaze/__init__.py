@@ -8,7 +8,8 @@ networks (:mod:`.networks`, §3.4) and their training (:mod:`.dqn`, §3.3, with
 derived from NAO (:mod:`.geometry`), the notebook's experiments (:mod:`.experiments`, :mod:`.runs`),
 the thesis's numbers and claims (:mod:`.thesis`) and figures (:mod:`.plots`); part 2's NAO
 scene in :mod:`.nao`; ``hw.gaze.RecordedGazeEnv``, the recorded sequences of §3.6.1
-(:mod:`.recorded`, on :mod:`hri_workbench.data.avdiar`). Submodules load on first use.
+(:mod:`.recorded`, on :mod:`hri_workbench.data.avdiar`); every one of them as a
+Stable-Baselines3 ``VecEnv`` (:mod:`.sb3`). Submodules load on first use.
 """
 
 from __future__ import annotations
@@ -33,6 +34,7 @@ _EXPORTS = {
     "evaluate": "evaluation",
     "evaluate_policy": "policies",
     "Runs": "runs",
+    "SB3GazeVecEnv": "sb3",
 }
 
 _SUBMODULES = (
@@ -53,6 +55,7 @@ _SUBMODULES = (
     "recorded",
     "replay",
     "runs",
+    "sb3",
     "thesis",
     "windows",
 )
