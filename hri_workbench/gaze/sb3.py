@@ -102,7 +102,7 @@ class SB3GazeVecEnv(VecEnv):
     def reset(self):
         """Reset every environment (with the seed given to :meth:`seed`, if any)."""
         seed = self._seeds[0]
-        obs, info = self.env.reset(seed=seed)
+        obs, _ = self.env.reset(seed=seed)
         self._reset_seeds()
         self.reset_infos = [{} for _ in range(self.num_envs)]
         return self._convert(obs)

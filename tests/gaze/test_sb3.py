@@ -82,7 +82,8 @@ def test_sb3_dqn_trains_in_the_nao_scene():
     try:
         venv = VecFrameStack(SB3GazeVecEnv(env.as_vector()), n_stack=5)
         model = DQN("MlpPolicy", venv, learning_starts=50, train_freq=4, buffer_size=1_000,
-                    batch_size=16, policy_kwargs={"net_arch": [16]}, seed=0, device="cpu")  # fmt: skip
+                    batch_size=16, policy_kwargs={"net_arch": [16]}, seed=0,
+                    device="cpu")  # fmt: skip
         model.learn(total_timesteps=200)
         assert model.num_timesteps >= 200
     finally:
