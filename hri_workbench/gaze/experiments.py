@@ -32,6 +32,7 @@ from ..parallel import run_jobs
 from ..progress import finish, progress_bar
 from ..reports import mark_not_run
 from ..stats.tables import mean_std
+from ..validation import check_choice
 from .config import PerceptionConfig
 from .contract import REWARDS
 from .dqn import DQNConfig, train_dqn
@@ -51,6 +52,7 @@ from .thesis import (
 )
 
 __all__ = [
+    "ENVS",
     "EVAL_SEED",
     "REWARDS",
     "THESIS_TABLE_3_1",
@@ -86,11 +88,44 @@ SCORES = ("final", "greedy")
 _THESIS = "thesis (Simulated)"
 
 
-def make_env(reward: str, n_envs: int, seed: int, sizes: Chapter3Sizes, landmarks: str = "body"):
-    """A :class:`~.env.SimulatedGazeEnv` with the profile's episode length.
+#: The environments an agent trains in: the simulator (A.1) or the recorded sequences (§3.6.1).
+ENVS: tuple[str, ...] = ("simulated", "recorded")
 
-    ``landmarks="face"`` observes only the face landmarks (Fig. 3.5).
+
+def make_env(
+    reward: str,
+    n_envs: int,
+    seed: int,
+    sizes: Chapter3Sizes,
+    landmarks: str = "body",
+    env: str = "simulated",
+    split: str = "train",
+    evaluation: bool | None = None,
+):
+    """A :class:`~.env.SimulatedGazeEnv` with the profile's episode length, or a recorded one.
+
+    ``landmarks="face"`` observes only the face landmarks (Fig. 3.5). ``env="recorded"``: a
+    :class:`~.recorded.RecordedGazeEnv` on the profile's synthetic AVDIAR analogue, of ``split``
+    (``evaluation``: the test protocol, see there); ``n_envs=None`` then gives one environment
+    per sequence played (:attr:`~.recorded.RecordedGazeEnv.n_streams`).
     """
+    check_choice(env, "env", ENVS)
+    if env == "recorded":
+        from .recorded import RecordedGazeEnv, default_root
+
+        root = default_root(sizes)
+        if n_envs is None:
+            n_envs = 2 * sizes.avdiar_sequences[0 if split == "train" else 1]
+        return RecordedGazeEnv(
+            n_envs,
+            reward,
+            split,
+            seed,
+            episode_steps=sizes.episode_steps,
+            root=root,
+            perception=PerceptionConfig(landmarks=landmarks),
+            evaluation=evaluation,
+        )
     return SimulatedGazeEnv(
         n_envs=n_envs,
         reward=reward,
@@ -111,15 +146,21 @@ def train_run(
     sizes: Chapter3Sizes,
     *,
     landmarks: str = "body",
+    env: str = "simulated",
     progress: bool = False,
     **overrides,
 ) -> Run:
     """Train one DQN and evaluate its greedy policy.
 
     ``overrides`` replace :class:`~.dqn.DQNConfig` fields: ``window``, ``gamma``, ``lstm_size``.
+    ``env="recorded"`` trains on the recorded training sequences for
+    ``sizes.avdiar_train_steps`` steps, scores ``greedy`` on every test episode (§3.6.3) and
+    also the greedy policy on the training sequences by the same protocol
+    (``info["train_greedy"]``, the *Training* columns).
     """
+    recorded = check_choice(env, "env", ENVS) == "recorded"
     cfg = DQNConfig(
-        total_steps=sizes.train_steps,
+        total_steps=sizes.avdiar_train_steps if recorded else sizes.train_steps,
         learning_starts=sizes.learning_starts,
         n_envs=sizes.n_envs,
         net=net,
@@ -127,13 +168,21 @@ def train_run(
         progress=progress,
         **overrides,
     )
-    env = make_env(reward, cfg.n_envs, seed, sizes, landmarks=landmarks)
+    train_env = make_env(reward, cfg.n_envs, seed, sizes, landmarks=landmarks, env=env)
     start = time.perf_counter()
-    agent = train_dqn(env, cfg)
+    agent = train_dqn(train_env, cfg)
     seconds = time.perf_counter() - start
-    test = make_env(reward, sizes.eval_envs, EVAL_SEED, sizes, landmarks=landmarks)
-    ev = evaluate(agent, test, sizes.eval_steps, seed=EVAL_SEED)
     info = {"net": net, "reward": reward, "run": seed, "landmarks": landmarks, **overrides}
+    if recorded:
+        info["env"] = env
+        for split in ("train", "test"):
+            test = make_env(reward, None, EVAL_SEED, sizes, landmarks, env, split, True)
+            ev = evaluate(agent, test, test.test_steps(), seed=EVAL_SEED)
+            if split == "train":
+                info["train_greedy"] = ev.reward
+    else:
+        test = make_env(reward, sizes.eval_envs, EVAL_SEED, sizes, landmarks=landmarks)
+        ev = evaluate(agent, test, sizes.eval_steps, seed=EVAL_SEED)
     info["seconds"] = seconds
     return Run(
         agent, agent.final_reward, ev.reward, episode_rewards(ev.rewards, sizes.episode_steps), info
@@ -163,6 +212,10 @@ def run_grid(
         ``seconds``), and the :class:`~.runs.Run` objects by row.
     """
     out = Runs()
+    if any(row.get("env") == "recorded" for row in rows):
+        from .recorded import default_root
+
+        default_root(sizes)  # generate (or find) the data once, before the workers start
     reused = [list((reuse.get(**row) if reuse is not None else [])[:runs]) for row in rows]
     # the trainings to do (runs reused from another table are done already), side by side
     jobs = [
@@ -176,7 +229,14 @@ def run_grid(
         out.add(row, have)
     table = pd.DataFrame(
         [
-            {**row, "run": i, "final": r.final, "greedy": r.greedy, "seconds": r.info["seconds"]}
+            {
+                **row,
+                "run": i,
+                "final": r.final,
+                "greedy": r.greedy,
+                "seconds": r.info["seconds"],
+                **({"train_greedy": r.info["train_greedy"]} if "train_greedy" in r.info else {}),
+            }
             for row in rows
             for i, r in enumerate(out[row])
         ]

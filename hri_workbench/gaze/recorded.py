@@ -56,11 +56,12 @@ FRAME_STEP = 5
 _FAR = np.float32(1e6)
 
 
-def default_root():
-    """The synthetic AVDIAR analogue sized by the profile (``hw.profile().gaze``)."""
-    from ..profiles import profile
+def default_root(sizes=None):
+    """The synthetic AVDIAR analogue of ``sizes`` (default: ``hw.profile().gaze``)."""
+    if sizes is None:
+        from ..profiles import profile
 
-    sizes = profile().gaze
+        sizes = profile().gaze
     return avdiar.make_synthetic(
         n_train=sizes.avdiar_sequences[0],
         n_test=sizes.avdiar_sequences[1],
@@ -94,6 +95,11 @@ class RecordedGazeEnv(VectorEnv):
         Add the flipped copy of every sequence (§3.6.3).
     passes : int, default 3
         Passes over the test episodes (§3.6.3).
+    evaluation : bool, optional
+        Play the split's sequences by the test protocol (each from its first frame, ``passes``
+        times, seeded starts); default: for the test split only. ``split="train",
+        evaluation=True`` scores a policy on the training sequences (the *Training* columns of
+        Tables 3.1–3.4).
     """
 
     metadata: ClassVar[dict] = {"autoreset_mode": AutoresetMode.SAME_STEP, "render_modes": []}
@@ -112,6 +118,7 @@ class RecordedGazeEnv(VectorEnv):
         perception: PerceptionConfig | None = None,
         flip: bool = True,
         passes: int = 3,
+        evaluation: bool | None = None,
     ) -> None:
         self.num_envs = check_int(n_envs, "n_envs", low=1)
         self.reward_kind = reward
@@ -119,6 +126,7 @@ class RecordedGazeEnv(VectorEnv):
         self.split = check_choice(split, "split", ("train", "test"))
         self.episode_steps = check_int(episode_steps, "episode_steps", low=1)
         self.passes = check_int(passes, "passes", low=1)
+        self.evaluation = split == "test" if evaluation is None else bool(evaluation)
         self.perception = perception if perception is not None else PerceptionConfig()
         if not isinstance(self.perception, PerceptionConfig):
             raise TypeError(f"perception must be a PerceptionConfig, got {type(perception)}")
@@ -233,7 +241,7 @@ class RecordedGazeEnv(VectorEnv):
         idx = np.flatnonzero(mask)
         if len(idx) == 0:
             return
-        if self.split == "train":
+        if not self.evaluation:
             stream = self._rng.integers(0, self.n_streams, size=len(idx))
             room = np.maximum(self._lengths[stream] - self.episode_steps, 0)
             first = (self._rng.random(len(idx)) * (room + 1)).astype(np.int64)

@@ -41,6 +41,11 @@ class Chapter3Sizes:
         §3.6.3; each doubled by flipping).
     avdiar_seconds : float
         Length of each synthetic sequence (20.2 s: 100 decisions every 5 frames, §3.6.3).
+    avdiar_train_steps, avdiar_runs : int
+        The AVDIAR column's trainings: environment steps of one, and trainings per row of
+        Table 3.4 and of Tables 3.1–3.3.
+    avdiar_windows, avdiar_gammas, avdiar_lstm_sizes : tuple
+        The AVDIAR column's rows of Tables 3.1, 3.2 and 3.3.
     """
 
     train_steps: int
@@ -59,6 +64,11 @@ class Chapter3Sizes:
     figure_steps: int = 30
     avdiar_sequences: tuple[int, int] = (16, 10)
     avdiar_seconds: float = 20.2
+    avdiar_train_steps: int = 150_000
+    avdiar_runs: int = 5
+    avdiar_windows: tuple[int, ...] = (1, 2, 3, 5, 10, 20, 128)
+    avdiar_gammas: tuple[float, ...] = (0.25, 0.5, 0.75, 0.9, 0.99)
+    avdiar_lstm_sizes: tuple[int, ...] = (30, 60, 120)
 
     def __post_init__(self) -> None:
         if self.eval_steps % self.episode_steps:
@@ -86,6 +96,11 @@ register_sizes(
             nao_episodes=2,
             nao_episode_steps=20,
             avdiar_sequences=(4, 2),
+            avdiar_train_steps=3_000,
+            avdiar_runs=1,
+            avdiar_windows=(5,),
+            avdiar_gammas=(0.9,),
+            avdiar_lstm_sizes=(30,),
         ),
         "class": Chapter3Sizes(
             train_steps=30_000,
@@ -101,6 +116,11 @@ register_sizes(
             episode_steps=100,
             nao_episodes=12,
             nao_episode_steps=100,
+            avdiar_train_steps=10_000,
+            avdiar_runs=1,
+            avdiar_windows=(1, 5),
+            avdiar_gammas=(0.5, 0.9, 0.99),
+            avdiar_lstm_sizes=(30, 120),
         ),
         "full": Chapter3Sizes(
             train_steps=150_000,

@@ -188,3 +188,68 @@ def nao_claims(rows_nao: pd.DataFrame) -> list[Claim]:
                 )
             )
     return out
+
+
+# --------------------------------------------------------------------------------------------
+# The AVDIAR columns (§3.6.5), for the recorded environment (:mod:`.recorded`)
+
+#: Table 3.1, AVDIAR: training and test reward by window Δ_T + 1 (LFNet, face reward), with the
+#: training time in seconds; standard deviations over 5 runs.
+THESIS_AVDIAR_TABLE_3_1 = pd.DataFrame(
+    {
+        "train": [1.92, 1.94, 1.93, 1.94, 1.94, 1.96, 1.94],
+        "train_std": [0.03, 0.02, 0.01, 0.02, 0.02, 0.01, 0.02],
+        "test": [1.82, 1.85, 1.84, 1.84, 1.84, 1.82, 1.82],
+        "test_std": [0.03, 0.02, 0.01, 0.02, 0.02, 0.02, 0.03],
+        "time_s": [3050, 2250, 2950, 3300, 2050, 3000, 18900],
+    },
+    index=pd.Index([1, 2, 3, 5, 10, 20, 128], name="window"),
+)
+#: Table 3.2, AVDIAR: by discount factor γ.
+THESIS_AVDIAR_TABLE_3_2 = pd.DataFrame(
+    {
+        "train": [1.96, 1.96, 1.96, 1.94, 1.95],
+        "train_std": [0.02, 0.02, 0.02, 0.02, 0.01],
+        "test": [1.85, 1.86, 1.85, 1.83, 1.84],
+        "test_std": [0.02, 0.03, 0.02, 0.02, 0.02],
+    },
+    index=pd.Index([0.25, 0.5, 0.75, 0.9, 0.99], name="gamma"),
+)
+#: Table 3.3, AVDIAR: by LSTM size.
+THESIS_AVDIAR_TABLE_3_3 = pd.DataFrame(
+    {
+        "train": [1.96, 1.95, 1.92],
+        "train_std": [0.01, 0.02, 0.04],
+        "test": [1.85, 1.86, 1.87],
+        "test_std": [0.03, 0.02, 0.02],
+    },
+    index=pd.Index([30, 60, 120], name="lstm_size"),
+)
+#: Table 3.4, AVDIAR: training and test reward per network and reward (means).
+THESIS_AVDIAR_TABLE_3_4_MEAN = pd.DataFrame(
+    {
+        ("face", "train"): [1.50, 1.89, 1.90, 1.96],
+        ("face", "test"): [1.47, 1.85, 1.81, 1.83],
+        ("speaker", "train"): [1.92, 2.32, 2.40, 2.43],
+        ("speaker", "test"): [1.82, 2.23, 2.22, 2.29],
+    },
+    index=_NETS,
+)
+THESIS_AVDIAR_TABLE_3_4_STD = pd.DataFrame(
+    {
+        ("face", "train"): [0.03, 0.03, 0.03, 0.02],
+        ("face", "test"): [0.04, 0.02, 0.04, 0.02],
+        ("speaker", "train"): [0.02, 0.04, 0.02, 0.02],
+        ("speaker", "test"): [0.03, 0.03, 0.03, 0.02],
+    },
+    index=_NETS,
+)
+#: Table 3.5, AVDIAR: the handcrafted policies at equal and infinite head speed.
+THESIS_AVDIAR_TABLE_3_5_EQUAL = pd.DataFrame(
+    {"face": [1.19, 1.62, 1.23, 1.54, 1.56], "speaker": [1.45, 1.95, 1.40, 1.84, 2.07]},
+    index=_HANDCRAFTED,
+)
+THESIS_AVDIAR_TABLE_3_5_INFINITE = pd.DataFrame(
+    {"face": [1.21, 1.68, 1.20, 1.63, 1.55], "speaker": [1.59, 2.01, 1.52, 2.06, 2.05]},
+    index=_HANDCRAFTED,
+)
