@@ -38,6 +38,7 @@ _EXPORTS = {
 }
 
 _SUBMODULES = (
+    "avdiar_column",
     "experiments",
     "config",
     "contract",

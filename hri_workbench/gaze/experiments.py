@@ -16,9 +16,9 @@ Every agent is a DQN (:func:`~.dqn.train_dqn`) trained on a fresh
 
 The ``run_*`` functions return a table (one row per training or evaluation) and the trained
 :class:`~.runs.Runs`; the ``table_*`` functions lay a table out beside the thesis's numbers
-(:mod:`.thesis`). The AVDIAR columns of the thesis's tables have no counterpart here (AVDIAR is
-not available); only the *Simulated* columns are set beside ours. Sizes are
-``hw.profile().gaze`` (:class:`Chapter3Sizes`).
+(:mod:`.thesis`): the *Simulated* columns here; the AVDIAR columns run on the recorded
+environment (``env="recorded"``, :mod:`.avdiar_column`). Sizes are ``hw.profile().gaze``
+(:class:`Chapter3Sizes`).
 """
 
 from __future__ import annotations

@@ -10,7 +10,8 @@ and the detected speech sources as circles at the top of their audio column. :fu
 runs a policy and keeps the snapshots; :func:`frame_strip` and :func:`animate` show them.
 :func:`training_curves` (Fig. 3.4) and :func:`landmark_curves` (Fig. 3.5) plot the mean reward
 during training over runs, :func:`speaker_weight_bars` the reward F + α Σ for an α,
-:func:`camera_strip` the NAO head camera's images of an episode (Fig. 3.7).
+:func:`camera_strip` the NAO head camera's images of an episode (Fig. 3.7);
+:func:`draw_recorded_frame` and :func:`recorded_strip` a recorded episode (Fig. 3.6).
 """
 
 from __future__ import annotations
@@ -71,7 +72,8 @@ def draw_frame(ax, snap: dict, title: str | None = None):
 def record(env, policy=None, steps: int = 40, seed: int = 0, speed: str = "equal") -> list:
     """Run environment 0 of ``env`` for ``steps`` steps and keep its snapshots.
 
-    ``env`` is a :class:`~.env.SimulatedGazeEnv`; each snapshot has the step's reward under
+    ``env`` is a :class:`~.env.SimulatedGazeEnv` or a :class:`~.recorded.RecordedGazeEnv`;
+    each snapshot has the step's reward under
     ``"reward"``.
 
     ``policy`` is an object with ``reset(obs)`` and ``act(obs, info)`` (a trained agent's
@@ -226,4 +228,66 @@ def camera_strip(recording: dict, count: int = 6):
         ax.imshow(images[i])
         ax.set_title(f"t = {frames[i]['time']:.1f} s", fontsize=8)
         ax.axis("off")
+    return fig
+
+
+def draw_recorded_frame(ax, snap: dict, title: str | None = None):
+    """Fig. 3.6: one :meth:`~.recorded.RecordedGazeEnv.snapshot` in the frame's pixels.
+
+    The whole recorded frame (grey; the data hold no pixels, the people are drawn by their
+    detected landmarks as coloured skeletons, faces larger), the speech grid superimposed on it
+    (the K × L audio cells over the frame; lit cells in red), the detected speech directions
+    (red circles) and the robot's camera window (red). Returns ``ax``.
+    """
+    ax.clear()
+    w, h = snap["size"]
+    ax.add_patch(mpatches.Rectangle((0, 0), w, h, color="0.85", zorder=0))
+    audio = np.asarray(snap["audio"])
+    K, L = audio.shape
+    for k in range(K):
+        for l in range(L):  # noqa: E741
+            lit = bool(audio[k, l])
+            ax.add_patch(
+                mpatches.Rectangle(
+                    (k * w / K, l * h / L), w / K, h / L, fill=lit, color="tab:red",
+                    alpha=0.25 if lit else 0.3, lw=0.5, zorder=1,
+                )
+            )  # fmt: skip
+    face = np.zeros(snap["landmarks"].shape[1], dtype=bool)
+    face[list(FACE)] = True
+    colours = plt.get_cmap("tab10").colors
+    for n, (pts, det) in enumerate(zip(snap["landmarks"], snap["detected"], strict=True)):
+        colour = colours[n % len(colours)]
+        for a, b in BONES:
+            if det[a] and det[b]:
+                ax.plot(pts[[a, b], 0], pts[[a, b], 1], color=colour, lw=1.5, zorder=2)
+        size = np.where(face, 14, 6)
+        ax.scatter(*pts[det].T, s=size[det], color=colour, zorder=3)
+    src = snap["sources"][~np.isnan(snap["sources"][:, 0])]
+    if len(src):
+        ax.scatter(*src.T, s=120, facecolors="none", edgecolors="tab:red", lw=1.5, zorder=4)
+    x, y, ww, wh = snap["window"]
+    ax.add_patch(mpatches.Rectangle((x, y), ww, wh, fill=False, ec="red", lw=2.5, zorder=5))
+    ax.set_xlim(0, w)
+    ax.set_ylim(h, 0)
+    ax.set_aspect("equal")
+    ax.set_xticks([])
+    ax.set_yticks([])
+    if title:
+        ax.set_title(title, fontsize=8)
+    return ax
+
+
+def recorded_strip(frames: list, count: int = 4):
+    """Fig. 3.6: ``count`` frames of a recorded episode (:func:`record`'s snapshots).
+
+    Spread over the episode, from its faceless start; returns the Figure.
+    """
+    idx = np.unique(np.linspace(0, len(frames) - 1, count).round().astype(int))
+    fig, axes = plt.subplots(1, len(idx), figsize=(3.4 * len(idx), 2.5))
+    for ax, i in zip(np.atleast_1d(axes), idx, strict=True):
+        snap = frames[i]
+        reward = "" if np.isnan(snap["reward"]) else f", R = {snap['reward']:.0f}"
+        draw_recorded_frame(ax, snap, title=f"{snap['sequence']}, t = {snap['t']}{reward}")
+    fig.tight_layout()
     return fig

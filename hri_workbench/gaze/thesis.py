@@ -1,7 +1,8 @@
 """The thesis's numbers for chapter 3 and the claims that notebook 03 checks against its run.
 
 The tables are the *Simulated* columns of Tables 3.1–3.5 (§3.6.5: mean and standard deviation
-over 5 runs; the AVDIAR columns have no counterpart here). :func:`claims` gives part 1's claims
+over 5 runs); the AVDIAR columns (``THESIS_AVDIAR_*``) are for the recorded environment's
+(:mod:`.avdiar_column`). :func:`claims` gives part 1's claims
 (``thesis_claims``), :func:`nao_claims` part 2's (``nao_claims``), both lists of
 :class:`hri_workbench.reports.Claim` for :func:`hri_workbench.reports.save_claims`.
 """
