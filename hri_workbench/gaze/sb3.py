@@ -27,6 +27,9 @@ the step's ``faces``, ``persons`` and ``speaker_in_view``. Example::
     from stable_baselines3.common.vec_env import VecFrameStack
     venv = VecFrameStack(SB3GazeVecEnv(SimulatedGazeEnv(1, seed=0)), n_stack=5)
     DQN("MlpPolicy", venv, seed=0).learn(50_000)
+
+:func:`train_dqn_sb3` does this and returns an :class:`SB3GreedyPolicy`, which
+:func:`~.evaluation.evaluate` runs on the same seeded episodes as our agents.
 """
 
 from __future__ import annotations
@@ -38,7 +41,13 @@ from stable_baselines3.common.vec_env import VecEnv
 from ..validation import check_choice
 from .contract import OBS_KEYS
 
-__all__ = ["OBS_FORMS", "SB3GazeVecEnv", "flatten_observation"]
+__all__ = [
+    "OBS_FORMS",
+    "SB3GazeVecEnv",
+    "SB3GreedyPolicy",
+    "flatten_observation",
+    "train_dqn_sb3",
+]
 
 #: Observation forms of :class:`SB3GazeVecEnv`.
 OBS_FORMS: tuple[str, ...] = ("flat", "dict")
@@ -162,3 +171,60 @@ class SB3GazeVecEnv(VecEnv):
     def env_is_wrapped(self, wrapper_class, indices=None) -> list[bool]:
         """Gaze vector environments are not gymnasium-wrapped."""
         return [False for _ in self._indices(indices)]
+
+
+class SB3GreedyPolicy:
+    """A trained SB3 model as a gaze policy of :func:`~.evaluation.evaluate`'s protocol.
+
+    It keeps the same frame stack as SB3's ``VecFrameStack`` (zeros, then the newest flat
+    observation last; zeroed when an episode ends) and acts greedily
+    (``model.predict(..., deterministic=True)``), so that an SB3 agent meets exactly the
+    evaluation episodes of ours and of the handcrafted policies.
+
+    Parameters
+    ----------
+    model : stable_baselines3 algorithm
+        Trained on :class:`SB3GazeVecEnv` (``"flat"``) wrapped in ``VecFrameStack(n_stack)``.
+    n_stack : int
+    name : str
+    """
+
+    def __init__(self, model, n_stack: int = 5, name: str = "SB3 DQN") -> None:
+        self.model, self.n_stack, self.name = model, int(n_stack), name
+        self.stack: np.ndarray | None = None
+
+    def reset(self, obs) -> None:
+        """Start every environment's stack afresh."""
+        flat = flatten_observation(obs)
+        self.stack = np.zeros((len(flat), self.n_stack * flat.shape[1]), dtype=np.float32)
+
+    def reset_done(self, mask) -> None:
+        """Zero the stacks of the environments whose episode ended."""
+        if self.stack is not None:
+            self.stack[np.asarray(mask, dtype=bool)] = 0.0
+
+    def act(self, obs, info=None) -> np.ndarray:
+        """The greedy action of every environment (n,)."""
+        flat = flatten_observation(obs)
+        if self.stack is None or len(self.stack) != len(flat):
+            self.reset(obs)
+        d = flat.shape[1]
+        self.stack = np.concatenate([self.stack[:, d:], flat], axis=1)
+        actions, _ = self.model.predict(self.stack, deterministic=True)
+        return np.asarray(actions, dtype=np.int64).reshape(len(flat))
+
+
+def train_dqn_sb3(env, steps: int, seed: int = 0, n_stack: int = 5, **kwargs):
+    """Train SB3's DQN on a gaze vector env (flat observations, a frame stack of ``n_stack``).
+
+    ``kwargs`` go to ``stable_baselines3.DQN`` (its defaults otherwise, on the CPU); returns
+    the :class:`SB3GreedyPolicy` of the trained model.
+    """
+    from stable_baselines3 import DQN
+    from stable_baselines3.common.vec_env import VecFrameStack
+
+    venv = VecFrameStack(SB3GazeVecEnv(env), n_stack=n_stack)
+    venv.seed(seed)
+    model = DQN("MlpPolicy", venv, seed=seed, device="cpu", **kwargs)
+    model.learn(total_timesteps=int(steps))
+    return SB3GreedyPolicy(model, n_stack)

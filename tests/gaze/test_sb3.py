@@ -88,3 +88,26 @@ def test_sb3_dqn_trains_in_the_nao_scene():
         assert model.num_timesteps >= 200
     finally:
         env.close()
+
+
+def test_an_sb3_agent_meets_our_evaluation_episodes_with_vecframestacks_stack():
+    from hri_workbench.gaze.evaluation import evaluate
+    from hri_workbench.gaze.sb3 import train_dqn_sb3
+
+    policy = train_dqn_sb3(SimulatedGazeEnv(1, episode_steps=20, seed=0), 200, learning_starts=50,
+                           buffer_size=500, policy_kwargs={"net_arch": [16]})  # fmt: skip
+    # the policy's stack is VecFrameStack's: evaluate it on the wrapped env and compare
+    venv = VecFrameStack(SB3GazeVecEnv(SimulatedGazeEnv(3, episode_steps=20, seed=5)), n_stack=5)
+    stacked = venv.reset()
+    env = SimulatedGazeEnv(3, episode_steps=20, seed=5)
+    obs, _ = env.reset()
+    policy.reset(obs)
+    for _ in range(45):
+        a = policy.act(obs)
+        np.testing.assert_array_equal(policy.stack, stacked)
+        obs, _, _, trunc, _ = env.step(a)
+        stacked, _, dones, _ = venv.step(a)
+        np.testing.assert_array_equal(dones, trunc)
+        policy.reset_done(trunc)
+    ev = evaluate(policy, SimulatedGazeEnv(2, episode_steps=20, seed=1), 40, seed=1)
+    assert ev.episodes == 4
