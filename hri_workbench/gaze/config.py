@@ -65,6 +65,11 @@ class PeopleConfig:
     speech_start, speech_stop : float
         *Ours.* A.1's Markov model of a speaker's status, silent → speaking and speaking →
         silent, 0.15 each per step.
+    head_band : (float, float), optional
+        *Ours, a safeguard the thesis does not have (off by default).* Domain randomisation
+        towards a robot whose people's faces lie in a band of the field (the NAO scene:
+        :mod:`~hri_workbench.gaze.transfer`): heads start uniformly in v ∈ ``head_band`` instead
+        of [−1, 1] and turn back at its edges instead of at ±ξ.
     """
 
     max_persons: int = 3  # Algorithm 3
@@ -79,6 +84,7 @@ class PeopleConfig:
     size_range: tuple[float, float] = (0.5, 1.0)
     speech_start: float = 0.15
     speech_stop: float = 0.15
+    head_band: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
         check_int(self.max_persons, "max_persons", low=1)
@@ -96,6 +102,11 @@ class PeopleConfig:
         object.__setattr__(self, "size_range", (low, high))
         check_real(self.speech_start, "speech_start", low=0.0, high=1.0)
         check_real(self.speech_stop, "speech_stop", low=0.0, high=1.0)
+        if self.head_band is not None:
+            low, high = _pair(self.head_band, "head_band", float)
+            check_real(low, "head_band[0]", low=-self.xi)
+            check_real(high, "head_band[1]", low=low, high=self.xi)
+            object.__setattr__(self, "head_band", (low, high))
 
 
 @dataclass(frozen=True)

@@ -101,6 +101,9 @@ class SimulatedGazeEnv(VectorEnv):
         observes only the face landmarks (the dashed curves of Fig. 3.5).
     seed : int, optional
         Seed used by the first :meth:`reset` without one.
+    reach_v : (float, float), optional
+        *Ours, off by default* (domain randomisation, :mod:`.transfer`): the head's reachable
+        v, [−1, 1] by default; e.g. NAO's pitch range in field units, (−0.33, 0.43).
     """
 
     metadata: ClassVar[dict] = {"autoreset_mode": AutoresetMode.SAME_STEP, "render_modes": []}
@@ -115,8 +118,17 @@ class SimulatedGazeEnv(VectorEnv):
         people: PeopleConfig | None = None,
         perception: PerceptionConfig | None = None,
         seed: int | None = None,
+        reach_v: tuple[float, float] | None = None,
     ) -> None:
         self.num_envs = check_int(n_envs, "n_envs", low=1)
+        self._low, self._high = np.array([-1.0, -1.0]), np.array([1.0, 1.0])
+        if reach_v is not None:
+            lo, hi = (float(v) for v in reach_v)
+            if not -1.0 <= lo < hi <= 1.0:
+                raise ValueError(
+                    f"reach_v must be (low, high) with -1 <= low < high <= 1, got {reach_v}"
+                )
+            self._low[1], self._high[1] = lo, hi
         self.alpha = speaker_weight(reward, alpha)
         self.reward_kind = reward
         self.episode_steps = check_int(episode_steps, "episode_steps", low=1)
@@ -171,6 +183,9 @@ class SimulatedGazeEnv(VectorEnv):
         active = np.arange(p)[None, :] < count[:, None]
         self.active[idx] = active
         self.head[idx] = rng.uniform(-1.0, 1.0, size=(m, p, 2))
+        if self.people.head_band is not None:  # domain randomisation (PeopleConfig.head_band)
+            lo, hi = self.people.head_band
+            self.head[idx, :, 1] = lo + (self.head[idx, :, 1] + 1.0) / 2.0 * (hi - lo)
         self.velocity[idx] = signed_uniform(rng, (m, p, 2))
         self.size[idx] = rng.uniform(*self.people.size_range, size=(m, p))
         self.pose[idx] = rng.integers(0, len(self.poses), size=(m, p))
@@ -191,6 +206,7 @@ class SimulatedGazeEnv(VectorEnv):
         """
         rng = self._rng
         cand = rng.uniform(-1.0, 1.0, size=(len(idx), candidates, 2))
+        cand = np.clip(cand, self._low, self._high)
         points = self._landmark_positions(idx)[:, :, list(geo.FACE)]  # (m, p, 5, 2)
         vis = self.poses.visible[self.pose[idx]][:, :, list(geo.FACE)] & self.active[idx][..., None]
         seen = geo.in_view(points[:, None], cand[:, :, None, None, :], self.view_half)
@@ -229,7 +245,10 @@ class SimulatedGazeEnv(VectorEnv):
         new[..., 0] = np.where(back, self.head[..., 0], new[..., 0])
         velocity[..., 0] = np.where(back, -velocity[..., 0], velocity[..., 0])
         # leaving vertically: turn back
-        out_v = np.abs(new[..., 1]) > cfg.xi
+        if cfg.head_band is None:
+            out_v = np.abs(new[..., 1]) > cfg.xi
+        else:
+            out_v = (new[..., 1] < cfg.head_band[0]) | (new[..., 1] > cfg.head_band[1])
         new[..., 1] = np.where(out_v, self.head[..., 1], new[..., 1])
         velocity[..., 1] = np.where(out_v, -velocity[..., 1], velocity[..., 1])
         stay_velocity = signed_uniform(rng, (n, p, 2))
@@ -322,7 +341,7 @@ class SimulatedGazeEnv(VectorEnv):
         return self._advance(t)
 
     def _advance(self, theta):
-        self.theta = np.clip(theta, -1.0, 1.0)
+        self.theta = np.clip(theta, self._low, self._high)
         self._move_people()
         self._update_speech()
         obs, info = self._observe()
@@ -412,7 +431,7 @@ class SingleGazeEnv(gym.Env):
         if not self.action_space.contains(action):
             raise ValueError(f"action must be in {self.action_space}, got {action!r}")
         vec = self._vec
-        vec.theta = np.clip(vec.theta + vec._deltas[int(action)], -1.0, 1.0)
+        vec.theta = np.clip(vec.theta + vec._deltas[int(action)], vec._low, vec._high)
         return self._finish()
 
     def step_to(self, target):
@@ -422,7 +441,7 @@ class SingleGazeEnv(gym.Env):
             raise ValueError(f"target must have shape (2,), got {t.shape}")
         if not np.isfinite(t).all():
             raise ValueError("target must be finite")
-        self._vec.theta = np.clip(t.reshape(1, 2), -1.0, 1.0)
+        self._vec.theta = np.clip(t.reshape(1, 2), self._vec._low, self._vec._high)
         return self._finish()
 
     def _finish(self):

@@ -46,6 +46,15 @@ class Chapter3Sizes:
         Table 3.4 and of Tables 3.1–3.3.
     avdiar_windows, avdiar_gammas, avdiar_lstm_sizes : tuple
         The AVDIAR column's rows of Tables 3.1, 3.2 and 3.3.
+    transfer_episodes : int
+        The paired seeded NAO episodes of the extended transfer table (face reward). A pilot
+        (class, 12 episodes) gave a standard deviation of 0.39 for the per-episode difference
+        LFNet − Ban+Body: 40 episodes detect a mean gap of 0.15 (one-sided 5 %, power 0.8),
+        370 one of 0.05 (``full``: 400).
+    finetune_steps : int
+        Steps of DQN fine-tuning in the NAO scene.
+    stats_steps : int
+        Vector steps of the observation statistics per setting (random actions).
     """
 
     train_steps: int
@@ -69,6 +78,9 @@ class Chapter3Sizes:
     avdiar_windows: tuple[int, ...] = (1, 2, 3, 5, 10, 20, 128)
     avdiar_gammas: tuple[float, ...] = (0.25, 0.5, 0.75, 0.9, 0.99)
     avdiar_lstm_sizes: tuple[int, ...] = (30, 60, 120)
+    transfer_episodes: int = 400
+    finetune_steps: int = 10_000
+    stats_steps: int = 1_000
 
     def __post_init__(self) -> None:
         if self.eval_steps % self.episode_steps:
@@ -96,11 +108,14 @@ register_sizes(
             nao_episodes=2,
             nao_episode_steps=20,
             avdiar_sequences=(4, 2),
-            avdiar_train_steps=3_000,
+            avdiar_train_steps=2_000,
             avdiar_runs=1,
             avdiar_windows=(5,),
             avdiar_gammas=(0.9,),
             avdiar_lstm_sizes=(30,),
+            transfer_episodes=2,
+            finetune_steps=100,
+            stats_steps=50,
         ),
         "class": Chapter3Sizes(
             train_steps=30_000,
@@ -121,6 +136,9 @@ register_sizes(
             avdiar_windows=(1, 5),
             avdiar_gammas=(0.5, 0.9, 0.99),
             avdiar_lstm_sizes=(30, 120),
+            transfer_episodes=40,
+            finetune_steps=3_000,
+            stats_steps=300,
         ),
         "full": Chapter3Sizes(
             train_steps=150_000,
