@@ -115,7 +115,7 @@ def run_table_3_5(sizes: Chapter3Sizes, runs: Runs | None = None, nets=("LFNet",
         env = make_env(reward, None, EVAL_SEED, sizes, env="recorded", split="test")
         res = evaluate(HANDCRAFTED[name](seed=0), env, env.test_steps(), EVAL_SEED, speed)
         rows.append({"policy": name, "reward": reward, "speed": speed, "value": res.reward})
-        episodes[(name, reward, speed)] = episode_rewards(res.rewards, sizes.episode_steps)
+        episodes[(name, reward, speed)] = episode_rewards(res.rewards, env.test_episode_steps)
     agents = [(net, reward) for net in nets for reward in REWARDS] if runs is not None else []
     for net, reward in agents:
         trained = runs[{"net": net, "reward": reward, **_ROW}]

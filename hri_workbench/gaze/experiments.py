@@ -178,14 +178,16 @@ def train_run(
         for split in ("train", "test"):
             test = make_env(reward, None, EVAL_SEED, sizes, landmarks, env, split, True)
             ev = evaluate(agent, test, test.test_steps(), seed=EVAL_SEED)
+            episode_steps = test.test_episode_steps
             if split == "train":
                 info["train_greedy"] = ev.reward
     else:
         test = make_env(reward, sizes.eval_envs, EVAL_SEED, sizes, landmarks=landmarks)
         ev = evaluate(agent, test, sizes.eval_steps, seed=EVAL_SEED)
+        episode_steps = sizes.episode_steps
     info["seconds"] = seconds
     return Run(
-        agent, agent.final_reward, ev.reward, episode_rewards(ev.rewards, sizes.episode_steps), info
+        agent, agent.final_reward, ev.reward, episode_rewards(ev.rewards, episode_steps), info
     )
 
 

@@ -230,9 +230,19 @@ class RecordedGazeEnv(VectorEnv):
         """Test episodes: every sequence, ``passes`` times."""
         return self.n_streams * self.passes
 
+    @property
+    def test_episode_steps(self) -> int:
+        """Steps of the longest test episode (every one, where the sequences are equally long)."""
+        return int(self._lengths.max())
+
     def test_steps(self) -> int:
-        """Vector steps that play every test episode once when ``n_envs == n_streams``."""
-        return int(self._lengths.max()) * self.passes
+        """Vector steps that play every test episode once when ``n_envs == n_streams``.
+
+        Exact where the sequences are equally long (the synthetic analogue's are); with real
+        sequences of different lengths the shorter ones' environments go on to the next
+        episodes of the list, which are then played twice (a limitation of this protocol).
+        """
+        return self.test_episode_steps * self.passes
 
     # ------------------------------------------------------------------------------------
     # episodes
