@@ -9,8 +9,9 @@ registered sets under ``$HRI_DATA``; the ``hri-workbench data`` command), ``hw.d
 (safe unpacking), and one loader per data set, each returning the object of the synthetic set it
 stands in for: ``biwi``, ``lfw_net``, ``mcgill`` (:class:`~.faces.HeadPoseData`), ``parse``
 (:class:`~.bodies.BodyPoseData`), ``fld`` (DeepFashion), ``cacd``, ``collective_activity_b``
-(dataset A's is :mod:`hri_workbench.activity.loaders`). ``hw.data.choose`` picks the data set
-a notebook runs on.
+(dataset A's is :mod:`hri_workbench.activity.loaders`), ``avdiar`` (AVDIAR's layout and loader;
+its synthetic analogue is ``hw.data.avdiar_synth``). ``hw.data.choose`` picks the data set a
+notebook runs on.
 """
 
 from __future__ import annotations

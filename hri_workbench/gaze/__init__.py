@@ -7,7 +7,9 @@ networks (:mod:`.networks`, §3.4) and their training (:mod:`.dqn`, §3.3, with
 (:mod:`.policies`), one evaluation protocol for all policies (:mod:`.evaluation`), the geometry
 derived from NAO (:mod:`.geometry`), the notebook's experiments (:mod:`.experiments`, :mod:`.runs`),
 the thesis's numbers and claims (:mod:`.thesis`) and figures (:mod:`.plots`); part 2's NAO
-scene in :mod:`.nao`. Submodules load on first use.
+scene in :mod:`.nao`; ``hw.gaze.RecordedGazeEnv``, the recorded sequences of §3.6.1
+(:mod:`.recorded`, on :mod:`hri_workbench.data.avdiar`); every one of them as a
+Stable-Baselines3 ``VecEnv`` (:mod:`.sb3`). Submodules load on first use.
 """
 
 from __future__ import annotations
@@ -18,6 +20,8 @@ from . import sizes as sizes  # registers hw.profile().gaze
 _EXPORTS = {
     "SimulatedGazeEnv": "env",
     "SingleGazeEnv": "env",
+    "RecordedGazeEnv": "recorded",
+    "SingleRecordedGazeEnv": "recorded",
     "PeopleConfig": "config",
     "PerceptionConfig": "config",
     "gaze_spaces": "contract",
@@ -30,9 +34,11 @@ _EXPORTS = {
     "evaluate": "evaluation",
     "evaluate_policy": "policies",
     "Runs": "runs",
+    "SB3GazeVecEnv": "sb3",
 }
 
 _SUBMODULES = (
+    "avdiar_column",
     "experiments",
     "config",
     "contract",
@@ -47,8 +53,10 @@ _SUBMODULES = (
     "plots",
     "policies",
     "poses",
+    "recorded",
     "replay",
     "runs",
+    "sb3",
     "thesis",
     "windows",
 )

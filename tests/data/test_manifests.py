@@ -31,12 +31,7 @@ def test_manifest(path):
     for f in m.files:
         if not f.sha256_known:
             assert f.sha256 == "UNKNOWN-set-at-registration"
-    module = m.loader_module
-    if importlib.util.find_spec(module) is None:
-        # The AVDIAR loader is written by issue 20 on another branch; the lead removes this
-        # skip when both are merged. No other manifest may name a missing loader.
-        if m.name == "avdiar":
-            pytest.skip("hri_workbench.data.avdiar arrives with issue 20")
+    assert importlib.util.find_spec(m.loader_module) is not None, m.loader
     loader = m.load_function()
     assert callable(loader)
     first = next(iter(inspect.signature(loader).parameters))
