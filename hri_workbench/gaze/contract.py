@@ -22,7 +22,15 @@ from gymnasium import spaces
 from ..validation import check_choice, check_real
 from . import geometry as geo
 
-__all__ = ["OBS_KEYS", "REWARDS", "SPEAKER_ALPHA", "gaze_spaces", "speaker_weight"]
+__all__ = [
+    "OBS_KEYS",
+    "REWARDS",
+    "SPEAKER_ALPHA",
+    "check_targets",
+    "end_of_step",
+    "gaze_spaces",
+    "speaker_weight",
+]
 
 #: Keys of an observation dict.
 OBS_KEYS: tuple[str, ...] = ("motor", "visual", "audio")
@@ -77,3 +85,43 @@ def speaker_weight(reward: str, alpha: float | None = None) -> float:
     if alpha is None:
         return 0.0 if reward == "face" else SPEAKER_ALPHA
     return check_real(alpha, "alpha", low=0.0, high=0.0 if reward == "face" else None)
+
+
+def check_targets(targets, num_envs: int) -> np.ndarray:
+    """The head targets of ``step_to`` (Table 3.5's infinite speed) as (num_envs, 2) floats.
+
+    Raises
+    ------
+    ValueError
+        Another shape, or a value that is not finite.
+    """
+    t = np.asarray(targets, dtype=np.float64)
+    if t.shape != (num_envs, 2):
+        raise ValueError(f"targets must have shape ({num_envs}, 2), got {t.shape}")
+    if not np.isfinite(t).all():
+        raise ValueError("targets must be finite")
+    return t
+
+
+def end_of_step(env, obs: dict, reward, truncated, info: dict):
+    """The end of a vector ``step``: the contract's same-step reset of the ended episodes.
+
+    ``env`` has ``num_envs``, ``_reset_envs(mask)`` and ``_observe()``; the ended
+    environments' last observation and info go to ``info["final_obs"]`` / ``["final_info"]``
+    (marked by ``info["_final_obs"]``), and their new episode's first observation replaces it in
+    the returned one. Returns gymnasium's ``(obs, reward, terminated, truncated, info)``.
+    """
+    terminated = np.zeros(env.num_envs, dtype=bool)
+    if truncated.any():
+        info["final_obs"] = obs
+        info["_final_obs"] = truncated.copy()
+        info["final_info"] = {k: v.copy() for k, v in info.items() if k[0] != "_"}
+        env._reset_envs(truncated)
+        fresh, _ = env._observe()
+        keep = ~truncated
+        # environments that did not end keep this step's observation
+        obs = {
+            k: np.where(keep.reshape(-1, *([1] * (v.ndim - 1))), v, fresh[k])
+            for k, v in obs.items()
+        }
+    return obs, np.asarray(reward).astype(np.float64), terminated, truncated, info

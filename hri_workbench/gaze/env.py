@@ -48,7 +48,14 @@ from gymnasium.vector.utils import batch_space
 from ..validation import check_int
 from . import geometry as geo
 from .config import LANDMARK_MODES, PeopleConfig, PerceptionConfig
-from .contract import REWARDS, SPEAKER_ALPHA, gaze_spaces, speaker_weight
+from .contract import (
+    REWARDS,
+    SPEAKER_ALPHA,
+    check_targets,
+    end_of_step,
+    gaze_spaces,
+    speaker_weight,
+)
 from .motion import P_MOVE_FAR, P_MOVE_IN_VIEW, P_MOVE_NEAR, move_probabilities, signed_uniform
 from .poses import distance_matrix
 
@@ -333,12 +340,7 @@ class SimulatedGazeEnv(VectorEnv):
 
         Targets are clipped to [−1, 1]²: the *infinite speed* of Table 3.5.
         """
-        t = np.asarray(targets, dtype=np.float64)
-        if t.shape != (self.num_envs, 2):
-            raise ValueError(f"targets must have shape ({self.num_envs}, 2), got {t.shape}")
-        if not np.isfinite(t).all():
-            raise ValueError("targets must be finite")
-        return self._advance(t)
+        return self._advance(check_targets(targets, self.num_envs))
 
     def _advance(self, theta):
         self.theta = np.clip(theta, self._low, self._high)
@@ -348,20 +350,7 @@ class SimulatedGazeEnv(VectorEnv):
         reward = info["faces"] + self.alpha * info["speaker_in_view"]
         self.t += 1
         truncated = self.t >= self.episode_steps
-        terminated = np.zeros(self.num_envs, dtype=bool)
-        if truncated.any():
-            info["final_obs"] = obs
-            info["_final_obs"] = truncated.copy()
-            info["final_info"] = {k: v.copy() for k, v in info.items() if k[0] != "_"}
-            self._reset_envs(truncated)
-            fresh, _ = self._observe()
-            keep = ~truncated
-            # environments that did not end keep this step's observation
-            obs = {
-                k: np.where(keep.reshape(-1, *([1] * (v.ndim - 1))), v, fresh[k])
-                for k, v in obs.items()
-            }
-        return obs, reward.astype(np.float64), terminated, truncated, info
+        return end_of_step(self, obs, reward, truncated, info)
 
     def snapshot(self, i: int = 0) -> dict:
         """The state of environment ``i`` for drawing (Fig. 3.3).

@@ -43,7 +43,7 @@ from ..data import avdiar
 from ..validation import check_choice, check_int
 from . import geometry as geo
 from .config import PerceptionConfig
-from .contract import gaze_spaces, speaker_weight
+from .contract import check_targets, end_of_step, gaze_spaces, speaker_weight
 
 __all__ = ["FRAME_STEP", "MOVE_PX", "WINDOW_PX", "RecordedGazeEnv", "SingleRecordedGazeEnv"]
 
@@ -332,12 +332,7 @@ class RecordedGazeEnv(VectorEnv):
 
     def step_to(self, targets):
         """Like :meth:`step`, but each window jumps to its target (Table 3.5's infinite speed)."""
-        t = np.asarray(targets, dtype=np.float64)
-        if t.shape != (self.num_envs, 2):
-            raise ValueError(f"targets must have shape ({self.num_envs}, 2), got {t.shape}")
-        if not np.isfinite(t).all():
-            raise ValueError("targets must be finite")
-        return self._advance(t)
+        return self._advance(check_targets(targets, self.num_envs))
 
     def _advance(self, theta):
         self.theta = np.clip(theta, -1.0, 1.0)
@@ -346,19 +341,7 @@ class RecordedGazeEnv(VectorEnv):
         reward = info["faces"] + self.alpha * info["speaker_in_view"]
         self.t += 1
         truncated = self.t >= self.length
-        terminated = np.zeros(self.num_envs, dtype=bool)
-        if truncated.any():
-            info["final_obs"] = obs
-            info["_final_obs"] = truncated.copy()
-            info["final_info"] = {k: v.copy() for k, v in info.items() if k[0] != "_"}
-            self._reset_envs(truncated)
-            fresh, _ = self._observe()
-            keep = ~truncated
-            obs = {
-                k: np.where(keep.reshape(-1, *([1] * (v.ndim - 1))), v, fresh[k])
-                for k, v in obs.items()
-            }
-        return obs, reward.astype(np.float64), terminated, truncated, info
+        return end_of_step(self, obs, reward, truncated, info)
 
     def snapshot(self, i: int = 0) -> dict:
         """Environment ``i``'s frame for drawing (Fig. 3.6), in pixels.
