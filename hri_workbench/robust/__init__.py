@@ -4,7 +4,8 @@ The models are the regression core's (``hw.regression.GaussianUniformMixture``,
 ``hw.regression.deepgum``); this folder holds what chapter 5 does with them:
 
 ===================  ===========================================================================
-:mod:`.experiments`  the runs of Fig. 5.8 and Table 5.4
+:mod:`.experiments`  the runs of Tables 5.1–5.4 and Figs. 5.3–5.8
+:mod:`.accuracy`     the L2 baseline's accuracy against its cost (what limits it)
 :mod:`.fits`         one of L2, Biweight, DeepGUM trained once on a frozen pretrained trunk
 :mod:`.outliers`     the controlled outliers of §5.4.4, the two-step yaw labels of §5.4.3
 :mod:`.tables`       the results as notebook 05 shows them
@@ -28,6 +29,11 @@ _EXPORTS = {
     "fit_robust": "fits",
     "run_figure_5_8": "experiments",
     "run_table_5_4": "experiments",
+    "run_table_5_3": "experiments",
+    "run_fashion": "experiments",
+    "failure_curves": "experiments",
+    "accuracy_vs_cost": "accuracy",
+    "CostPoint": "accuracy",
     "figure_5_8_split": "experiments",
     "residual_mixture": "experiments",
 }

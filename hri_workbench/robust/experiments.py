@@ -8,6 +8,13 @@
   they find in the training set. DeepGUM's r is landmark-wise for NGO and l-UGO, image-wise
   for g-UGO (:data:`~.outliers.GRANULARITY`). :func:`residual_mixture` fits the mixture alone
   to a trained network's residuals on labels corrupted anew (the notebook's slider).
+* **Tables 5.1–5.2, Fig. 5.3** (§5.4.1, FLD): garment landmarks of the rendered humanoids
+  (:mod:`hri_workbench.data.bodies.fashion`) in three subsets, crowd-like annotation noise;
+  per-landmark MAE and the failure rate against the threshold (:func:`run_fashion`,
+  :func:`failure_curves`).
+* **Table 5.3** (§5.4.2, CACD): the age of rendered heads that age
+  (:func:`hri_workbench.data.faces.ages.render_aged_heads`), training labels with web-like
+  noise (:func:`~.outliers.web_age_labels`); MAE against the true ages (:func:`run_table_5_3`).
 * **Table 5.4** (§5.4.3, McGill): yaw over [−90°, 90°] (the ``yaw`` pose sampler) with labels
   corrupted as a two-step labelling goes wrong (:func:`~.outliers.two_step_labels`), k-fold
   cross-validation by person (:func:`hri_workbench.data.faces.identity_folds`); MAE and RMSE
@@ -45,23 +52,28 @@ from .fits import (
     landmark_mirror_weights,
     subset,
 )
-from .outliers import GRANULARITY, corrupt, two_step_labels
+from .outliers import GRANULARITY, corrupt, two_step_labels, web_age_labels
 from .sizes import Chapter5Sizes
 from .thesis import THESIS_TABLE_5_4
 
 __all__ = [
     "SAFEGUARDED",
+    "TABLES_5_1_5_2_SPLIT",
+    "TABLE_5_3_SPLIT",
     "THESIS_TABLE_5_4",
     "Chapter5Sizes",
     "Net",
     "RobustFit",
     "detection_masks",
+    "failure_curves",
     "figure_5_8_cells",
     "figure_5_8_split",
     "fit_robust",
     "landmark_mirror_weights",
     "residual_mixture",
+    "run_fashion",
     "run_figure_5_8",
+    "run_table_5_3",
     "run_table_5_4",
     "subset",
     "table_5_4_fold",
@@ -461,3 +473,207 @@ def table_5_4_fold(
         f.info.update(errors=err, test_rows=te, train_rows=tr, train_outliers=mask[tr])
         out.append((_table_5_4_row(f, fold, err, mask[tr]), f))
     return out
+
+
+# --------------------------------------------------------------------------------------------
+# Table 5.3
+
+
+#: The people of Table 5.3 in training, validation and test (CACD: 1 800, 80 and 120 of 2 000).
+TABLE_5_3_SPLIT = (0.7, 0.1, 0.2)
+
+
+def _same_age(targets):
+    """``mirror_targets`` of an age: a mirrored face is as old."""
+    return targets
+
+
+def run_table_5_3(
+    heads, ages, net_spec: Net, sizes: Chapter5Sizes, *, seed: int = 0, progress: bool = True
+) -> tuple[pd.DataFrame, dict]:
+    """Table 5.3 (§5.4.2): age estimation with web-like label noise; L2, Biweight, DeepGUM.
+
+    The people are split :data:`TABLE_5_3_SPLIT` (with ``seed``); only the training labels are
+    corrupted (:func:`~.outliers.web_age_labels`, ``sizes.age_outlier_rate``): CACD's
+    validation and test sets were cleaned by hand. DeepGUM's r is image-wise, as in the thesis.
+    Dex and DexGUM (age as a classification over years, then the softmax's expected value) are
+    not built here.
+
+    Parameters
+    ----------
+    heads : HeadPoseData
+        :func:`~hri_workbench.data.faces.ages.render_aged_heads`'s images.
+    ages : ndarray (N,)
+        Their true ages (years).
+    net_spec : Net
+        ``output_dim`` 1.
+    sizes : Chapter5Sizes
+    seed : int
+    progress : bool
+
+    Returns
+    -------
+    (pandas.DataFrame, dict)
+        One row per method: MAE (years, against the true ages of the test people), the share of
+        training labels called outliers and their precision and recall (%), seconds; and the
+        fits by method, whose ``info`` holds the test ``errors`` (absolute, years), the
+        ``train_rows``, ``test_rows``, the (noisy) ``train_labels`` and ``train_outliers``.
+    """
+    ages = np.asarray(ages, dtype=np.float64)
+    if ages.shape != (len(heads),):
+        raise ValueError(f"ages must have shape ({len(heads)},) like heads, got {ages.shape}")
+    rows_all = np.arange(len(heads))
+    parts = identity_split(heads, TABLE_5_3_SPLIT, seed=seed)
+    people = [np.unique(part.identity) for part in parts]
+    tr, va, te = (rows_all[np.isin(heads.identity, p)] for p in people)
+    noisy, mask = _age_labels(ages[tr], sizes.age_outlier_rate, seed)
+    pre = net_spec.prefix(heads.images, mirror=True)
+    shared = {
+        "net_spec": net_spec,
+        "train": (subset(pre, tr), noisy[:, None]),
+        "val": (subset(pre, va), ages[va, None]),
+        "test_inputs": PrefixFeatures(pre.features[torch.as_tensor(te)]),
+        "sizes": sizes,
+        "seed": seed,
+        "info": {"task": "age"},
+        "granularity": "image",
+        "mirror_targets": _same_age,
+    }
+    jobs = [{**shared, "methods": methods} for methods in _JOB_METHODS]
+    cost = [_job_cost(job["methods"]) for job in jobs]
+    done = run_jobs(_fit_all, jobs, desc="Table 5.3", progress=progress, cost=cost)
+    out_rows, fits = [], {}
+    for f in sorted((f for group in done for f in group), key=lambda f: _METHODS.index(f.method)):
+        err = np.abs(f.predictions[:, 0] - ages[te])
+        f.info.update(
+            errors=err, train_rows=tr, test_rows=te, train_labels=noisy, train_outliers=mask
+        )
+        row = _table_5_4_row(f, 0, err, mask)
+        row.pop("fold")
+        row.pop("RMSE")
+        out_rows.append(row)
+        fits[f.method] = f
+    return pd.DataFrame(out_rows), fits
+
+
+def _age_labels(ages, rate, seed):
+    """:func:`~.outliers.web_age_labels` of the training ages, seeded from ``seed``."""
+    return web_age_labels(ages, rate, seed=seed + 53)
+
+
+# --------------------------------------------------------------------------------------------
+# Tables 5.1-5.2 and Fig. 5.3
+
+
+#: The people of Tables 5.1–5.2 in training, validation and test (FLD: ~40K / 5K / 5K images).
+TABLES_5_1_5_2_SPLIT = (0.7, 0.15, 0.15)
+
+
+def run_fashion(
+    bodies,
+    subset: str,
+    net_spec_for,
+    sizes: Chapter5Sizes,
+    *,
+    seed: int = 0,
+    progress: bool = True,
+) -> tuple[pd.DataFrame, dict, object]:
+    """One subset of Tables 5.1–5.2 (§5.4.1): L2, Biweight and DeepGUM on fashion landmarks.
+
+    The body images are cut to the subset's garments
+    (:func:`hri_workbench.data.bodies.fashion.fashion_subset`); the people are split
+    :data:`TABLES_5_1_5_2_SPLIT` with ``seed``; the training and validation labels get the
+    crowd-like noise of :func:`~hri_workbench.data.bodies.fashion.crowd_noise`
+    (``sizes.fashion_misplaced``, ``sizes.fashion_swapped``: FLD's labels are all crowd-made),
+    the test labels stay clean. DeepGUM's r is landmark-wise, as in the thesis.
+
+    Parameters
+    ----------
+    bodies : BodyPoseData
+    subset : {"upper", "lower", "full"}
+    net_spec_for : callable
+        ``net_spec_for(output_dim)`` gives the :class:`~.fits.Net` of the subset.
+    sizes : Chapter5Sizes
+    seed : int
+    progress : bool
+
+    Returns
+    -------
+    (pandas.DataFrame, dict, FashionData)
+        One row per method: the mean landmark error (pixels) per landmark and on average
+        ("Avg."), the share of training landmarks called outliers with their precision and
+        recall (%), seconds; the fits by method (``info["errors"]``: the (N_test, K) errors in
+        pixels); and the test images (for Fig. 5.4).
+    """
+    from ..data.bodies.fashion import FashionMirror, crowd_noise, fashion_subset
+
+    data = fashion_subset(bodies, subset, size=net_spec_for(2).image_size)
+    train, val, test = identity_split(data, TABLES_5_1_5_2_SPLIT, seed=seed)
+    size, names, k = data.image_size, data.names, len(data.names)
+    y_tr, mask = crowd_noise(
+        train.landmarks, names, size, sizes.fashion_misplaced, sizes.fashion_swapped, seed=seed
+    )
+    y_va, _ = crowd_noise(
+        val.landmarks, names, size, sizes.fashion_misplaced, sizes.fashion_swapped, seed=seed + 1
+    )
+    net_spec = net_spec_for(2 * k)
+    prefixes = [
+        net_spec.prefix(train.images, mirror=True),
+        net_spec.prefix(val.images, mirror=False),
+        net_spec.prefix(test.images, mirror=False),
+    ]
+    shared = {
+        "net_spec": net_spec,
+        "train": (prefixes[0], y_tr.reshape(len(train), -1)),
+        "val": (prefixes[1], y_va.reshape(len(val), -1)),
+        "test_inputs": prefixes[2],
+        "sizes": sizes,
+        "seed": seed,
+        "info": {"task": f"fashion/{subset}"},
+        "granularity": "landmark",
+        "mirror_targets": FashionMirror(data.mirror_order, float(size)),
+        "mirror_weights": FashionMirror(data.mirror_order, None),
+    }
+    jobs = [{**shared, "methods": methods} for methods in _JOB_METHODS]
+    cost = [_job_cost(job["methods"]) for job in jobs]
+    done = run_jobs(_fit_all, jobs, desc=f"Tables 5.1-5.2 {subset}", progress=progress, cost=cost)
+    rows, fits = [], {}
+    for f in sorted((f for group in done for f in group), key=lambda f: _METHODS.index(f.method)):
+        pred = f.predictions.reshape(len(test), k, 2)
+        err = np.linalg.norm(pred - test.landmarks, axis=2)
+        f.info.update(errors=err, train_labels=y_tr, train_outliers=mask)
+        found = detection_masks(f, "landmark")
+        prec = rec = np.nan
+        if found is not None and mask.any():
+            prec, rec = (100 * v for v in outlier_precision_recall(found, mask))
+        rows.append(
+            {
+                "subset": subset,
+                "method": f.method,
+                **{name: float(err[:, i].mean()) for i, name in enumerate(names)},
+                "Avg.": float(err.mean()),
+                "called_outliers": np.nan if found is None else 100 * float(found.mean()),
+                "precision": prec,
+                "recall": rec,
+                "seconds": round(f.seconds, 2),
+            }
+        )
+        fits[f.method] = f
+    return pd.DataFrame(rows), fits, test
+
+
+def failure_curves(fits: dict, thresholds) -> pd.DataFrame:
+    """Fig. 5.3: the share (%) of test landmarks farther than each threshold, per method.
+
+    ``fits``: :func:`run_fashion`'s fits by method (their ``info["errors"]``).
+    """
+    rows = [
+        {
+            "method": m,
+            "threshold": float(t),
+            "failure_rate": 100 * float((f.info["errors"] > t).mean()),
+        }
+        for m, f in fits.items()
+        for t in np.asarray(thresholds, dtype=float)
+    ]
+    return pd.DataFrame(rows)

@@ -53,6 +53,7 @@ __all__ = [
     "n_corrupted",
     "ngo",
     "two_step_labels",
+    "web_age_labels",
 ]
 
 
@@ -382,3 +383,35 @@ def two_step_labels(
     mask = np.zeros(N, dtype=bool)
     mask[idx] = True
     return labels, mask
+
+
+def web_age_labels(
+    ages,
+    rate: float,
+    seed=0,
+    low: float = 14.0,
+    high: float = 62.0,
+    min_error: float = 10.0,
+    noise_std: float = 1.0,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Age labels corrupted as CACD's are, collected from search engines (§5.4.2).
+
+    CACD labels each image with the year of the photograph minus the celebrity's year of birth;
+    "it assumes that the automatically collected and annotated images show the right celebrity
+    and that the time-stamp and date of birth are correct" (§5.4.2). The thesis gives no noise
+    model; ours: every label is off by a little (``noise_std`` years: a birthday late in the
+    year, a photograph dated by its upload), and round(rate · N) of them, chosen uniformly,
+    show another person or carry a wrong date, their label uniform over the ages [low, high] at
+    least ``min_error`` years from the truth. It is :func:`two_step_labels` with ages for
+    angles; the validation and test labels of CACD were cleaned by hand, so only the training
+    labels are corrupted.
+
+    Returns
+    -------
+    labels : ndarray (N,), float64
+    mask : ndarray of bool (N,)
+        True for the round(rate · N) far-off labels.
+    """
+    return two_step_labels(
+        ages, rate, seed=seed, noise_std=noise_std, low=low, high=high, min_error=min_error
+    )

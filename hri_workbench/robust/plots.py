@@ -147,3 +147,75 @@ def plot_rejected_labels(heads, fit, n: int = 8):
         ax.set_title(f"true {heads.pose[row, 1]:.0f}°\nres. {res:.0f}°", fontsize=7)
         ax.axis("off")
     return fig
+
+
+def plot_age_outliers(heads, ages, fit, n: int = 8):
+    """Fig. 5.5: training images DeepGUM calls outliers (r < 0.5), lowest r first.
+
+    Each is titled with its (noisy) training label, its true age and r_n, as Fig. A.5 labels
+    them. ``fit`` is the DeepGUM fit of :func:`~.experiments.run_table_5_3`; returns None when
+    it calls no training image an outlier.
+    """
+    r = np.asarray(fit.result.weights, dtype=float).reshape(-1)
+    order = np.argsort(r)
+    order = order[r[order] < 0.5][:n]
+    if not len(order):
+        return None
+    rows = fit.info["train_rows"][order]
+    fig, axes = plt.subplots(1, len(rows), figsize=(1.6 * len(rows), 2.1))
+    for ax, k, row in zip(np.atleast_1d(axes), order, rows, strict=True):
+        ax.imshow(heads.images[row])
+        ax.set_title(
+            f"label {fit.info['train_labels'][k]:.0f}\ntrue {ages[row]:.0f}, r {r[k]:.2f}",
+            fontsize=7,
+        )
+        ax.axis("off")
+    return fig
+
+
+def plot_error_histogram(errors: dict, bins=None, ax=None, unit: str = "years"):
+    """Fig. 5.6: the histogram of the absolute test errors, one colour per method of ``errors``."""
+    if ax is None:
+        _, ax = plt.subplots(figsize=(6, 3.2))
+    top = max(float(np.max(e)) for e in errors.values())
+    bins = np.linspace(0, top, 21) if bins is None else bins
+    ax.hist(list(errors.values()), bins=bins, label=list(errors), histtype="bar")
+    ax.set_xlabel(f"absolute error ({unit})")
+    ax.set_ylabel("test images")
+    ax.legend()
+    return ax
+
+
+def plot_failure_curves(curves: pd.DataFrame, ax=None, title: str = ""):
+    """Fig. 5.3: the failure rate (%) against the distance threshold, one line per method.
+
+    ``curves``: columns ``threshold``, ``method``, ``failure_rate``.
+    """
+    if ax is None:
+        _, ax = plt.subplots(figsize=(4.5, 3.2))
+    for method, part in curves.groupby("method", sort=False):
+        ax.plot(part["threshold"], part["failure_rate"], label=method)
+    ax.set_xlabel("distance threshold (pixels)")
+    ax.set_ylabel("failure rate (%)")
+    ax.set_title(title)
+    ax.legend()
+    return ax
+
+
+def plot_accuracy_vs_cost(table: pd.DataFrame, ax=None):
+    """The L2 baseline's failure rate on clean labels against the CPU time of its training.
+
+    ``table``: :func:`~.accuracy.accuracy_vs_cost`'s rows; one marker per point, labelled by the
+    factor it varies and its value.
+    """
+    if ax is None:
+        _, ax = plt.subplots(figsize=(6.5, 4))
+    for axis, part in table.groupby("axis", sort=False):
+        ax.scatter(part["cpu_seconds"], part["failure_rate"], label=axis)
+        for _, row in part.iterrows():
+            value = "" if axis == "base" else f" {row[axis]}"
+            ax.annotate(f"{axis}{value}", (row["cpu_seconds"], row["failure_rate"]), fontsize=7)
+    ax.set_xlabel("CPU seconds of the training (frozen prefix, SGD, prediction)")
+    ax.set_ylabel("failure rate on clean labels (%)")
+    ax.legend(fontsize=7)
+    return ax

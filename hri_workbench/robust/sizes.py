@@ -31,6 +31,19 @@ class Chapter5Sizes:
         Every SGD phase (§5.4: mini-batch 128, patience 5; the learning rate: see the notebook).
     max_outer : int
         DeepGUM's most EM + SGD iterations.
+    age_images, age_people, age_years : int
+        The CACD-like set of §5.4.2 (:func:`~hri_workbench.data.faces.ages.render_aged_heads`):
+        images, people, successive ages per person (the thesis: 163 446 images of 2 000
+        celebrities over 10 years).
+    fashion_images, fashion_identities : int
+        Rendered humanoids of the FLD-like sets of §5.4.1, shared by the three subsets (the
+        thesis: about 40K training images per subset).
+    fashion_misplaced, fashion_swapped : float
+        :func:`~hri_workbench.data.bodies.fashion.crowd_noise`'s shares of misplaced landmarks
+        and of images with left and right swapped (the thesis gives none).
+    age_outlier_rate : float
+        :func:`~.outliers.web_age_labels`'s share of far-off training labels (DeepGUM called
+        7 % of CACD's training images outliers, §5.4.2).
     """
 
     landmark_images: int
@@ -47,6 +60,14 @@ class Chapter5Sizes:
     max_epochs: int
     patience: int
     max_outer: int
+    fashion_images: int
+    fashion_identities: int
+    fashion_misplaced: float
+    fashion_swapped: float
+    age_images: int
+    age_people: int
+    age_years: int
+    age_outlier_rate: float
 
 
 register_sizes(
@@ -67,6 +88,14 @@ register_sizes(
             max_epochs=2,
             patience=1,
             max_outer=2,
+            fashion_images=240,
+            fashion_identities=12,
+            fashion_misplaced=0.1,
+            fashion_swapped=0.05,
+            age_images=240,
+            age_people=24,
+            age_years=10,
+            age_outlier_rate=0.1,
         ),
         "class": Chapter5Sizes(
             landmark_images=2000,
@@ -83,6 +112,14 @@ register_sizes(
             max_epochs=30,
             patience=5,
             max_outer=5,
+            fashion_images=1_500,
+            fashion_identities=60,
+            fashion_misplaced=0.1,
+            fashion_swapped=0.05,
+            age_images=2_000,
+            age_people=200,
+            age_years=10,
+            age_outlier_rate=0.1,
         ),
         "full": Chapter5Sizes(
             landmark_images=13_466,
@@ -99,6 +136,14 @@ register_sizes(
             max_epochs=100,
             patience=5,
             max_outer=10,
+            fashion_images=15_000,
+            fashion_identities=300,
+            fashion_misplaced=0.1,
+            fashion_swapped=0.05,
+            age_images=20_000,
+            age_people=2_000,
+            age_years=10,
+            age_outlier_rate=0.1,
         ),
     },
 )

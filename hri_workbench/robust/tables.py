@@ -12,7 +12,7 @@ import pandas as pd
 from ..regression.deepgum import METHODS
 from ..stats.tables import mean_std
 
-__all__ = ["figure_5_8_at", "summary_metrics", "table_5_4_summary"]
+__all__ = ["beside_thesis", "figure_5_8_at", "summary_metrics", "table_5_4_summary"]
 
 
 def figure_5_8_at(figure_5_8: pd.DataFrame, rate: float) -> pd.DataFrame:
@@ -47,3 +47,15 @@ def summary_metrics(
         "table_5_4_mae": table_5_4_folds.groupby("method")["MAE"].mean().to_dict(),
         "deepgum_seconds_over_l2": float(seconds["DeepGUM"] / seconds["L2"]),
     }
+
+
+def beside_thesis(this_run: pd.DataFrame, thesis: pd.DataFrame, columns=None) -> pd.DataFrame:
+    """A run's table beside the thesis's, the columns under "this run" and "thesis".
+
+    The thesis's rows that this run does not have (Dex, DexGUM) show "not built here".
+    """
+    columns = list(thesis.columns) if columns is None else list(columns)
+    ours = this_run.set_index("method")[columns].round(2)
+    index = list(dict.fromkeys([*thesis.index, *ours.index]))
+    ours = ours.reindex(index).astype(object).where(ours.reindex(index).notna(), "not built here")
+    return pd.concat({"this run": ours, "thesis": thesis[columns].reindex(index)}, axis=1)
