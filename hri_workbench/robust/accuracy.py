@@ -30,6 +30,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import os
 import resource
 import time
 from dataclasses import dataclass
@@ -126,7 +127,7 @@ def grid(profile_name: str) -> list[CostPoint]:
         CostPoint("n_train", n_train=0.25),
         CostPoint("max_epochs", max_epochs=60),
         CostPoint("finetune_from", finetune_from="CB3"),
-        CostPoint("finetune_from", finetune_from="CB1"),
+        CostPoint("finetune_from", finetune_from="CB2"),
         CostPoint("lr", lr=1e-4),
         CostPoint("lr", lr=3e-3),
         CostPoint("image_size", image_size=96),
@@ -241,10 +242,15 @@ def accuracy_vs_cost(
 
 
 def main(argv=None) -> int:
-    """``python -m hri_workbench.robust.accuracy [--profile P] [--out FILE]``: write the JSON."""
+    """``python -m hri_workbench.robust.accuracy [--profile P] [--grid G] [--skip AXIS ...]``.
+
+    Runs the grid of ``G`` (default: the profile's) on the profile's sizes, less the ``--skip``
+    axes, and saves it as notebook 05 does (``reports/05_deepgum/accuracy_vs_cost.json``, with
+    ``.csv`` and ``.tex``), or as ``{"profile", "grid", "rows"}`` JSON to ``--out``.
+    """
     from ..io import write_atomic
     from ..profiles import profile
-    from ..reports import notebook_dir, to_jsonable
+    from ..reports import save_table, to_jsonable
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--profile", default=None, help="ci, class or full (default HRI_PROFILE)")
@@ -262,15 +268,19 @@ def main(argv=None) -> int:
     cpu0 = time.process_time()
     points = [p for p in grid(args.grid or prof.name) if p.axis not in set(args.skip)]
     table = accuracy_vs_cost(points, prof.regression, prof.robust)
-    out = args.out or notebook_dir("05_deepgum") / "accuracy_vs_cost.json"
-    payload = to_jsonable(
-        {
-            "profile": prof.name,
-            "grid": args.grid or prof.name,
-            "rows": table.to_dict(orient="records"),
-        }
-    )
-    write_atomic(out, lambda tmp: tmp.write_text(json.dumps(payload, indent=1) + "\n"))
+    if args.out is None:  # as notebook 05 saves it: reports/05_deepgum/accuracy_vs_cost.*
+        os.environ["HRI_PROFILE"] = prof.name  # the profile the table records
+        out = save_table("accuracy_vs_cost", table, notebook="05_deepgum")["json"]
+    else:
+        out = args.out
+        payload = to_jsonable(
+            {
+                "profile": prof.name,
+                "grid": args.grid or prof.name,
+                "rows": table.to_dict(orient="records"),
+            }
+        )
+        write_atomic(out, lambda tmp: tmp.write_text(json.dumps(payload, indent=1) + "\n"))
     print(table.to_string())
     children = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = time.process_time() - cpu0 + children.ru_utime + children.ru_stime

@@ -219,3 +219,24 @@ def plot_accuracy_vs_cost(table: pd.DataFrame, ax=None):
     ax.set_ylabel("failure rate on clean labels (%)")
     ax.legend(fontsize=7)
     return ax
+
+
+def plot_fashion_predictions(test, fit, n: int = 8):
+    """Fig. 5.4: test images of a fashion subset, predicted (×) and true (·) landmarks.
+
+    Left landmarks red, right ones blue; ``fit`` is a fit of :func:`~.experiments.run_fashion`.
+    The images shown are the ``n`` first of the test set, so that the wrong predictions are
+    shown as well as the right ones (the thesis's Fig. 5.4 shows both).
+    """
+    k = len(test.names)
+    n = min(n, len(test))
+    pred = fit.predictions.reshape(len(test), k, 2)
+    fig, axes = plt.subplots(1, n, figsize=(1.7 * n, 2))
+    colours = ["tab:red" if name[0] == "L" else "tab:blue" for name in test.names]
+    for i, ax in enumerate(np.atleast_1d(axes)):
+        ax.imshow(test.images[i])
+        ax.scatter(*test.landmarks[i].T, c=colours, s=8, marker="o")
+        ax.scatter(*pred[i].T, c=colours, s=22, marker="x")
+        ax.set_title(f"{fit.info['errors'][i].mean():.1f} px", fontsize=7)
+        ax.axis("off")
+    return fig

@@ -7,7 +7,8 @@
 
 See :mod:`.skeleton` for the joints, the PCP limbs and mirroring, :mod:`.poses` for the people,
 poses and cameras drawn, :mod:`.renderer` for the rendering and the labels, :mod:`.dataset` for
-the data set, its cache and the rotations, :mod:`.plotting` for the figures. Strict PCP by part
+the data set, its cache and the rotations, :mod:`.plotting` for the figures, :mod:`.fashion`
+for the FLD-like garment landmarks of thesis §5.4.1. Strict PCP by part
 (Table 6.12) is :func:`hri_workbench.regression.metrics.strict_pcp_by_part`.
 """
 
@@ -20,12 +21,15 @@ from .dataset import (
     rotate,
     rotation_angles,
 )
+from .fashion import FASHION_LANDMARKS, FASHION_SUBSETS, crowd_noise, fashion_subset
 from .plotting import gallery, show_body
 from .poses import ARM_GESTURES, LEG_GESTURES, sample_draws, sample_people
 from .skeleton import LSP_JOINTS, MIRROR_ORDER, PCP_LIMBS, joint_mirror_targets, mirror_joints
 
 __all__ = [
     "ARM_GESTURES",
+    "FASHION_LANDMARKS",
+    "FASHION_SUBSETS",
     "IMAGENET_MEAN_RGB",
     "LEG_GESTURES",
     "LSP_JOINTS",
@@ -33,6 +37,8 @@ __all__ = [
     "PCP_LIMBS",
     "RENDERER_VERSION",
     "BodyPoseData",
+    "crowd_noise",
+    "fashion_subset",
     "gallery",
     "identity_split",
     "joint_mirror_targets",

@@ -9,6 +9,7 @@ See :mod:`.poses` for the label convention and the samplers, :mod:`.head` for th
 identity-disjoint splits and folds.
 """
 
+from .ages import AGE_RANGE, render_aged_heads
 from .dataset import (
     RENDERER_VERSION,
     HeadPoseData,
@@ -26,6 +27,7 @@ from .poses import POSE_KINDS, RANGES, rotation_matrices, sample_poses
 from .splits import fold_indices, identity_folds, identity_split
 
 __all__ = [
+    "AGE_RANGE",
     "LANDMARK_NAMES",
     "MIRROR_ORDER",
     "POSE_KINDS",
@@ -41,6 +43,7 @@ __all__ = [
     "mirror_landmarks",
     "mirror_pose",
     "pose_mirror_targets",
+    "render_aged_heads",
     "render_heads",
     "render_poses",
     "rotation_matrices",
