@@ -31,7 +31,6 @@ import argparse
 import dataclasses
 import json
 import os
-import resource
 import time
 from dataclasses import dataclass
 
@@ -265,7 +264,7 @@ def main(argv=None) -> int:
     )
     args = parser.parse_args(argv)
     prof = profile(args.profile)
-    cpu0 = time.process_time()
+    wall0 = time.perf_counter()
     points = [p for p in grid(args.grid or prof.name) if p.axis not in set(args.skip)]
     table = accuracy_vs_cost(points, prof.regression, prof.robust)
     if args.out is None:  # as notebook 05 saves it: reports/05_deepgum/accuracy_vs_cost.*
@@ -282,9 +281,10 @@ def main(argv=None) -> int:
         )
         write_atomic(out, lambda tmp: tmp.write_text(json.dumps(payload, indent=1) + "\n"))
     print(table.to_string())
-    children = resource.getrusage(resource.RUSAGE_CHILDREN)
-    cpu = time.process_time() - cpu0 + children.ru_utime + children.ru_stime
-    print(f"wrote {out} (CPU of this process and its workers {cpu:.0f} s)")
+    print(
+        f"wrote {out} ({time.perf_counter() - wall0:.0f} s wall; the trainings' CPU "
+        f"{table['cpu_seconds'].sum():.0f} s)"
+    )
     return 0
 
 
