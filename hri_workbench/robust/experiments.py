@@ -10,8 +10,8 @@
   to a trained network's residuals on labels corrupted anew (the notebook's slider).
 * **Tables 5.1–5.2, Fig. 5.3** (§5.4.1, FLD): garment landmarks of the rendered humanoids
   (:mod:`hri_workbench.data.bodies.fashion`) in three subsets, crowd-like annotation noise;
-  per-landmark MAE and the failure rate against the threshold (:func:`run_fashion`,
-  :func:`failure_curves`).
+  per-landmark MAE and the failure rate against the threshold (:func:`run_tables_5_1_5_2`,
+  :func:`run_fashion`, :func:`failure_curves`).
 * **Table 5.3** (§5.4.2, CACD): the age of rendered heads that age
   (:func:`hri_workbench.data.faces.ages.render_aged_heads`), training labels with web-like
   noise (:func:`~.outliers.web_age_labels`); MAE against the true ages (:func:`run_table_5_3`).
@@ -57,6 +57,7 @@ from .sizes import Chapter5Sizes
 from .thesis import THESIS_TABLE_5_4
 
 __all__ = [
+    "FASHION_SUBSETS",
     "SAFEGUARDED",
     "TABLES_5_1_5_2_SPLIT",
     "TABLE_5_3_SPLIT",
@@ -75,6 +76,7 @@ __all__ = [
     "run_figure_5_8",
     "run_table_5_3",
     "run_table_5_4",
+    "run_tables_5_1_5_2",
     "subset",
     "table_5_4_fold",
 ]
@@ -569,6 +571,10 @@ def _age_labels(ages, rate, seed):
 TABLES_5_1_5_2_SPLIT = (0.7, 0.15, 0.15)
 
 
+#: The subsets of Tables 5.1 (upper body) and 5.2 (full and lower body), in the notebook's order.
+FASHION_SUBSETS = ("upper", "full", "lower")
+
+
 def run_fashion(
     bodies,
     subset: str,
@@ -586,6 +592,7 @@ def run_fashion(
     crowd-like noise of :func:`~hri_workbench.data.bodies.fashion.crowd_noise`
     (``sizes.fashion_misplaced``, ``sizes.fashion_swapped``: FLD's labels are all crowd-made),
     the test labels stay clean. DeepGUM's r is landmark-wise, as in the thesis.
+    :func:`run_tables_5_1_5_2` runs several subsets in one batch of jobs.
 
     Parameters
     ----------
@@ -605,6 +612,58 @@ def run_fashion(
         recall (%), seconds; the fits by method (``info["errors"]``: the (N_test, K) errors in
         pixels); and the test images (for Fig. 5.4).
     """
+    rows, fits, tests = run_tables_5_1_5_2(
+        bodies, net_spec_for, sizes, subsets=(subset,), seed=seed, progress=progress
+    )
+    return rows, fits[subset], tests[subset]
+
+
+def run_tables_5_1_5_2(
+    bodies,
+    net_spec_for,
+    sizes: Chapter5Sizes,
+    *,
+    subsets=FASHION_SUBSETS,
+    seed: int = 0,
+    progress: bool = True,
+) -> tuple[pd.DataFrame, dict, dict]:
+    """Tables 5.1–5.2: :func:`run_fashion` for every subset, their trainings in one batch.
+
+    Every subset's two jobs (L2 then DeepGUM, which starts from it; and Biweight) go to
+    :func:`~hri_workbench.parallel.run_jobs` together, the longest first, so that no worker
+    waits for a subset's DeepGUM while the next subset could train (run one subset at a time,
+    a worker idles for most of each subset's DeepGUM). Each fit seeds itself, so the results
+    are those of :func:`run_fashion` subset by subset.
+
+    Returns
+    -------
+    (pandas.DataFrame, dict, dict)
+        :func:`run_fashion`'s rows of every subset (column ``subset``), and its fits and test
+        images by subset.
+    """
+    unknown = [s for s in subsets if s not in FASHION_SUBSETS]
+    if unknown or not subsets:
+        raise ValueError(f"subsets must be some of {FASHION_SUBSETS}, got {tuple(subsets)!r}")
+    setups = {s: _fashion_setup(bodies, s, net_spec_for, sizes, seed) for s in subsets}
+    jobs, cost, owner = [], [], []
+    for s, (shared, *_) in setups.items():
+        for methods in _JOB_METHODS:
+            jobs.append({**shared, "methods": methods})
+            cost.append(_job_cost(methods))
+            owner.append(s)
+    name = "Tables 5.1-5.2" + (f" {subsets[0]}" if len(subsets) == 1 else "")
+    done = run_jobs(_fit_all, jobs, desc=name, progress=progress, cost=cost)
+    frames, fits, tests = [], {}, {}
+    for s, (_, test, names, y_tr, mask) in setups.items():
+        group = [f for o, g in zip(owner, done, strict=True) if o == s for f in g]
+        frame, fits[s] = _fashion_rows(s, group, test, names, y_tr, mask)
+        frames.append(frame)
+        tests[s] = test
+    return pd.concat(frames, ignore_index=True), fits, tests
+
+
+def _fashion_setup(bodies, subset, net_spec_for, sizes, seed):
+    """One subset's data and jobs: (the jobs' shared arguments, test, names, labels, mask)."""
     from ..data.bodies.fashion import FashionMirror, crowd_noise, fashion_subset
 
     data = fashion_subset(bodies, subset, size=net_spec_for(2).image_size)
@@ -634,11 +693,14 @@ def run_fashion(
         "mirror_targets": FashionMirror(data.mirror_order, float(size)),
         "mirror_weights": FashionMirror(data.mirror_order, None),
     }
-    jobs = [{**shared, "methods": methods} for methods in _JOB_METHODS]
-    cost = [_job_cost(job["methods"]) for job in jobs]
-    done = run_jobs(_fit_all, jobs, desc=f"Tables 5.1-5.2 {subset}", progress=progress, cost=cost)
+    return shared, test, names, y_tr, mask
+
+
+def _fashion_rows(subset, group, test, names, y_tr, mask):
+    """One subset's rows (per-landmark errors, outliers found) and fits by method."""
+    k = len(names)
     rows, fits = [], {}
-    for f in sorted((f for group in done for f in group), key=lambda f: _METHODS.index(f.method)):
+    for f in sorted(group, key=lambda f: _METHODS.index(f.method)):
         pred = f.predictions.reshape(len(test), k, 2)
         err = np.linalg.norm(pred - test.landmarks, axis=2)
         f.info.update(errors=err, train_labels=y_tr, train_outliers=mask)
@@ -659,7 +721,7 @@ def run_fashion(
             }
         )
         fits[f.method] = f
-    return pd.DataFrame(rows), fits, test
+    return pd.DataFrame(rows), fits
 
 
 def failure_curves(fits: dict, thresholds) -> pd.DataFrame:

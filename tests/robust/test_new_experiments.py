@@ -88,6 +88,39 @@ def test_fashion_scores_each_landmark_on_clean_test_labels(small_bodies_for_fash
         assert part["failure_rate"].iloc[-1] == 0
 
 
+def test_tables_5_1_5_2_batch_all_subsets_and_equal_run_fashion(
+    small_bodies_for_fashion, monkeypatch
+):
+    monkeypatch.setattr(c5, "_fit_all", _fake_fit_all([]))
+    batches = []
+    real_run_jobs = c5.run_jobs
+
+    def counting_run_jobs(fn, jobs, **kw):
+        batches.append(len(jobs))
+        return real_run_jobs(fn, jobs, **kw)
+
+    monkeypatch.setattr(c5, "run_jobs", counting_run_jobs)
+    sizes = hw.profile("ci").robust
+    net_for = lambda d: _FakePrefixNet()  # noqa: E731
+    frame, fits, tests = c5.run_tables_5_1_5_2(
+        small_bodies_for_fashion, net_for, sizes, subsets=("lower", "upper"), progress=False
+    )
+    assert batches == [4]  # both subsets' two jobs in one batch
+    assert frame["subset"].tolist() == ["lower"] * 3 + ["upper"] * 3
+    for subset in ("lower", "upper"):
+        one, one_fits, one_test = c5.run_fashion(
+            small_bodies_for_fashion, subset, net_for, sizes, progress=False
+        )
+        mine = frame[frame["subset"] == subset].reset_index(drop=True)
+        assert mine.drop(columns=one.columns).isna().all().all()  # other subsets' landmarks
+        pd.testing.assert_frame_equal(mine[one.columns], one)
+        for method, fit in one_fits.items():
+            np.testing.assert_array_equal(fits[subset][method].predictions, fit.predictions)
+        np.testing.assert_array_equal(tests[subset].landmarks, one_test.landmarks)
+    with pytest.raises(ValueError, match="subsets must be some of"):
+        c5.run_tables_5_1_5_2(small_bodies_for_fashion, net_for, sizes, subsets=("shoes",))
+
+
 @pytest.fixture(scope="module")
 def small_bodies_for_fashion():
     return hw.data.bodies.render_bodies(
