@@ -6,7 +6,9 @@ Prints images per second for rendering synthetic heads at 64×64 and 224×224 (o
 all cores), and for training steps (forward, backward, Adam) of VGG-16 and ResNet-50 at the
 profile's width and image size, fine-tuning everything or from the Table 6.1 baseline depth;
 then whole epochs of ``training.fit`` (uint8 images, mirroring) with and without the frozen
-prefix computed once (``TrainConfig.prefix_cache_mb``), as a ratio.
+prefix computed once (``TrainConfig.prefix_cache_mb``), as a ratio; and Adam's steps per second
+on VGG-16's Table 6.1 trainable parameters with torch's fused kernel (what
+:func:`~hri_workbench.regression.training.build_optimizer` builds) against its per-tensor loop.
 """
 
 from __future__ import annotations
@@ -74,6 +76,20 @@ def fit_rate(arch: str, width: float, size: int, cache_mb: float, n: int = 1024)
     return 8 * n / hist.total_seconds
 
 
+def adam_step_rate(arch: str, width: float, size: int, fused: bool, steps: int = 50) -> float:
+    """Adam steps per second on the trainable parameters (fixed gradients), fused or not."""
+    net = build_backbone(BackboneConfig(arch=arch, width=width, input_size=size))
+    params = list(net.trainable_parameters())
+    for p in params:
+        p.grad = torch.randn_like(p)
+    opt = torch.optim.Adam(params, lr=1e-4, fused=fused)
+    opt.step()
+    start = time.perf_counter()
+    for _ in range(steps):
+        opt.step()
+    return steps / (time.perf_counter() - start)
+
+
 def main() -> None:
     profile = hw.profile(sys.argv[1] if len(sys.argv) > 1 else None)
     hw.seed_everything(0)
@@ -101,6 +117,14 @@ def main() -> None:
         print(
             f"  {arch:9s} {plain:7.0f} images/s through the whole net, {cached:7.0f} on the "
             f"cached frozen prefix ({cached / plain:.2f}×)"
+        )
+    print("Adam steps on the trainable parameters of the Table 6.1 depth:")
+    for arch in ("vgg16", "resnet50"):
+        loop = adam_step_rate(arch, R.width, R.image_size, fused=False)
+        fused = adam_step_rate(arch, R.width, R.image_size, fused=True)
+        print(
+            f"  {arch:9s} {loop:7.0f} steps/s per-tensor loop, {fused:7.0f} fused "
+            f"({fused / loop:.2f}×)"
         )
 
 
