@@ -12,12 +12,23 @@ sequences (``greedy``); ``final`` is the mean reward over the training's last 10
 for the simulator (ε = 0.1 by then).
 
 Sizes: ``hw.profile().gaze``'s ``avdiar_*`` fields (:class:`~.sizes.Chapter3Sizes`).
+
+**The real set.** Every ``run_*`` function takes ``dataset``: None (default) plays the synthetic
+analogue, ``"avdiar"`` the registered real AVDIAR's split (``hri-workbench data add avdiar
+AVDIAR.zip``; notebook 03's cell tagged ``dataset`` chooses, :func:`hri_workbench.data.choose`).
+The name travels with the trainings' jobs as a plain value and each worker resolves the
+registered files itself (:func:`~.recorded.dataset_root`). A real row's settings hold
+``dataset`` (:func:`row`): its runs are kept and reused apart from the synthetic ones, its table
+rows have a ``dataset`` column, and the laid-out tables name it in their header. On the real set
+every sequence of its split is played (the profile's ``avdiar_sequences`` and
+``avdiar_seconds`` size the synthetic analogue only).
 """
 
 from __future__ import annotations
 
 import pandas as pd
 
+from ..data.avdiar import sequence_names
 from ..progress import progress_bar
 from ..reports import Claim, mark_not_run
 from ..stats.tables import mean_std
@@ -27,6 +38,7 @@ from .evaluation import evaluate
 from .experiments import EVAL_SEED, make_env, run_grid
 from .networks import NETWORKS
 from .policies import HANDCRAFTED
+from .recorded import check_dataset, dataset_root
 from .runs import Runs, episode_rewards
 from .sizes import Chapter3Sizes
 from .thesis import (
@@ -42,6 +54,8 @@ from .thesis import (
 __all__ = [
     "STUDIES",
     "claims",
+    "label",
+    "row",
     "run_study",
     "run_table_3_4",
     "run_table_3_5",
@@ -61,33 +75,73 @@ _THESIS = "thesis (AVDIAR)"
 _ROW = {"env": "recorded"}
 
 
+def row(dataset: str | None = None) -> dict:
+    """The settings that mark a recorded row: ``{"env": "recorded"}``, plus ``dataset`` if real.
+
+    ``runs.get(net="LFNet", reward="face", **row(dataset))`` finds a run of :func:`run_table_3_4`.
+    """
+    name = check_dataset(dataset)
+    return dict(_ROW) if name is None else {**_ROW, "dataset": name}
+
+
+def label(dataset: str | None = None) -> str:
+    """What the sequences are, for titles: "AVDIAR analogue" or "AVDIAR (registered real set)"."""
+    real = row(dataset).get("dataset") is not None
+    return "AVDIAR (registered real set)" if real else "AVDIAR analogue"
+
+
+def _named(header: str, runs: pd.DataFrame) -> str:
+    """``header`` naming the real data set the runs were computed on (unchanged: synthetic).
+
+    Raises ValueError where ``runs`` mixes data sets: a table is computed on one.
+    """
+    if "dataset" not in runs:
+        return header
+    names = set(runs["dataset"].fillna("synthetic"))
+    if len(names) > 1:
+        raise ValueError(f"the runs mix data sets {sorted(names)}: lay out one at a time")
+    (name,) = names or {"synthetic"}
+    if name == "synthetic":
+        return header
+    return f"{header[:-1]}, {name})" if header.endswith(")") else f"{header} ({name})"
+
+
 def _text(mean, std) -> pd.DataFrame:
     return mean.map("{:.2f}".format) + " ± " + std.map("{:.2f}".format)
 
 
-def run_table_3_4(sizes: Chapter3Sizes, nets=None, progress: bool = True, reuse=None):
+def run_table_3_4(sizes: Chapter3Sizes, nets=None, progress: bool = True, reuse=None, dataset=None):
     """Table 3.4 on the recorded sequences: every network × both rewards.
 
     ``sizes.avdiar_runs`` trainings each of ``sizes.avdiar_train_steps`` steps; returns
-    :func:`~.experiments.run_grid`'s (table, :class:`~.runs.Runs`).
+    :func:`~.experiments.run_grid`'s (table, :class:`~.runs.Runs`). ``dataset="avdiar"``: on
+    the registered real set (see the module docstring).
     """
-    rows = [{"net": n, "reward": r, **_ROW} for r in REWARDS for n in (nets or NETWORKS)]
+    marks = row(dataset)
+    rows = [{"net": n, "reward": r, **marks} for r in REWARDS for n in (nets or NETWORKS)]
     return run_grid(
         rows, sizes.avdiar_runs, sizes, desc="Table 3.4 (AVDIAR)", reuse=reuse, progress=progress
     )
 
 
-def run_study(param: str, sizes: Chapter3Sizes, values=None, reuse=None, progress: bool = True):
+def run_study(
+    param: str,
+    sizes: Chapter3Sizes,
+    values=None,
+    reuse=None,
+    progress: bool = True,
+    dataset=None,
+):
     """Tables 3.1–3.3 on the recorded sequences: LFNet, face reward, one setting varied.
 
     ``values`` default to the profile's (``sizes.avdiar_windows`` …); the default value's row
-    is Table 3.4's, taken from ``reuse`` when given.
+    is Table 3.4's, taken from ``reuse`` when given (on the same ``dataset`` only).
     """
     if param not in STUDIES:
         raise ValueError(f"param must be 'window', 'gamma' or 'lstm_size', got {param!r}")
     values = getattr(sizes, _VALUES[param]) if values is None else values
     default = getattr(DQNConfig(), param)
-    base = {"net": "LFNet", "reward": "face", **_ROW}
+    base = {"net": "LFNet", "reward": "face", **row(dataset)}
     rows = [dict(base, **({} if v == default else {param: v})) for v in values]
     table, out = run_grid(
         rows, sizes.avdiar_runs, sizes, desc=f"{param} (AVDIAR)", reuse=reuse, progress=progress
@@ -97,11 +151,18 @@ def run_study(param: str, sizes: Chapter3Sizes, values=None, reuse=None, progres
     return table, out
 
 
-def run_table_3_5(sizes: Chapter3Sizes, runs: Runs | None = None, nets=("LFNet",), progress=True):
+def run_table_3_5(
+    sizes: Chapter3Sizes,
+    runs: Runs | None = None,
+    nets=("LFNet",),
+    progress=True,
+    dataset=None,
+):
     """Table 3.5 on the recorded test episodes: the handcrafted policies, and the agents.
 
     Every handcrafted policy at equal and infinite speed, and the greedy policies of the
-    ``nets`` of ``runs`` (:func:`run_table_3_4`'s), on the same seeded test episodes.
+    ``nets`` of ``runs`` (:func:`run_table_3_4`'s on the same ``dataset``), on the same seeded
+    test episodes. On a real set every row has a ``dataset`` column.
 
     Returns
     -------
@@ -110,18 +171,21 @@ def run_table_3_5(sizes: Chapter3Sizes, runs: Runs | None = None, nets=("LFNet",
         per-episode rewards by (policy, reward, speed) for paired tests (agents: first run).
     """
     rows, episodes = [], {}
+    marks = row(dataset)
+    named = {"dataset": marks["dataset"]} if "dataset" in marks else {}
     jobs = [(n, r, s) for r in REWARDS for n in HANDCRAFTED for s in ("equal", "infinite")]
     for name, reward, speed in progress_bar(jobs, desc="Table 3.5 (AVDIAR)", disable=not progress):
-        env = make_env(reward, None, EVAL_SEED, sizes, env="recorded", split="test")
+        env = make_env(reward, None, EVAL_SEED, sizes, "body", "recorded", "test", **named)
         res = evaluate(HANDCRAFTED[name](seed=0), env, env.test_steps(), EVAL_SEED, speed)
         rows.append({"policy": name, "reward": reward, "speed": speed, "value": res.reward})
+        rows[-1].update(named)
         episodes[(name, reward, speed)] = episode_rewards(res.rewards, env.test_episode_steps)
     agents = [(net, reward) for net in nets for reward in REWARDS] if runs is not None else []
     for net, reward in agents:
-        trained = runs[{"net": net, "reward": reward, **_ROW}]
+        trained = runs[{"net": net, "reward": reward, **marks}]
         for i, run in enumerate(trained):
-            row = {"policy": net, "reward": reward, "speed": "equal", "value": run.greedy}
-            rows.append({**row, "run": i, "train": run.info.get("train_greedy")})
+            one = {"policy": net, "reward": reward, "speed": "equal", "value": run.greedy}
+            rows.append({**one, "run": i, "train": run.info.get("train_greedy"), **named})
         episodes[(net, reward, "equal")] = trained[0].episodes
     return pd.DataFrame(rows), episodes
 
@@ -141,7 +205,7 @@ def table_3_4(runs_3_4: pd.DataFrame) -> pd.DataFrame:
         axis=1,
     )
     thesis = _text(THESIS_AVDIAR_TABLE_3_4_MEAN, THESIS_AVDIAR_TABLE_3_4_STD)
-    return pd.concat({"this run (greedy)": ours, _THESIS: thesis}, axis=1)
+    return pd.concat({_named("this run (greedy)", runs_3_4): ours, _THESIS: thesis}, axis=1)
 
 
 def study_table(runs: pd.DataFrame, param: str) -> pd.DataFrame:
@@ -162,8 +226,9 @@ def study_table(runs: pd.DataFrame, param: str) -> pd.DataFrame:
             **({"seconds": th["time_s"]} if "time_s" in th else {}),
         }
     )
-    table = pd.concat({"this run": ours, _THESIS: thesis}, axis=1).sort_index()
-    return mark_not_run(table, "this run")
+    ours_name = _named("this run", runs)
+    table = pd.concat({ours_name: ours, _THESIS: thesis}, axis=1).sort_index()
+    return mark_not_run(table, ours_name)
 
 
 def table_3_5(rows_3_5: pd.DataFrame) -> pd.DataFrame:
@@ -182,7 +247,8 @@ def table_3_5(rows_3_5: pd.DataFrame) -> pd.DataFrame:
     lfnet = THESIS_AVDIAR_TABLE_3_4_MEAN.xs("test", axis=1, level=1).loc[["LFNet"]]
     thesis = pd.concat([thesis, lfnet.map("{:.2f}".format)])
     thesis = thesis.set_axis(pd.MultiIndex.from_product([REWARDS, ["equal/infinite"]]), axis=1)
-    return pd.concat({"this run (test episodes)": value, _THESIS: thesis}, axis=1)
+    ours = _named("this run (test episodes)", rows_3_5)
+    return pd.concat({ours: value, _THESIS: thesis}, axis=1)
 
 
 def claims(runs_3_4: pd.DataFrame, rows_3_5: pd.DataFrame, runs_3_2=None) -> list[Claim]:
@@ -234,13 +300,29 @@ def claims(runs_3_4: pd.DataFrame, rows_3_5: pd.DataFrame, runs_3_2=None) -> lis
     return out
 
 
-def summary(runs_3_4: pd.DataFrame, rows_3_5: pd.DataFrame, sizes: Chapter3Sizes, profile: str):
-    """The AVDIAR column's figures for ``avdiar_summary.json``."""
+def summary(
+    runs_3_4: pd.DataFrame,
+    rows_3_5: pd.DataFrame,
+    sizes: Chapter3Sizes,
+    profile: str,
+    dataset=None,
+):
+    """The AVDIAR column's figures for ``avdiar_summary.json``.
+
+    On a real set (``dataset``) the summary names it and counts its sequences.
+    """
     by = ["net", "reward"]
     equal = rows_3_5[(rows_3_5["speed"] == "equal") & rows_3_5["policy"].isin(HANDCRAFTED)]
+    sequences = {"train": sizes.avdiar_sequences[0], "test": sizes.avdiar_sequences[1]}
+    named = {}
+    if row(dataset).get("dataset") is not None:
+        root = dataset_root(dataset)
+        sequences = {split: len(sequence_names(root, split)) for split in ("train", "test")}
+        named = {"dataset": row(dataset)["dataset"]}
     return {
         "profile": profile,
-        "sequences": {"train": sizes.avdiar_sequences[0], "test": sizes.avdiar_sequences[1]},
+        **named,
+        "sequences": sequences,
         "train_steps": sizes.avdiar_train_steps,
         "test_greedy": {
             f"{n}/{r}": float(v) for (n, r), v in runs_3_4.groupby(by)["greedy"].mean().items()

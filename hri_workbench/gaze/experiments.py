@@ -101,21 +101,33 @@ def make_env(
     env: str = "simulated",
     split: str = "train",
     evaluation: bool | None = None,
+    dataset: str | None = None,
+    registry_root=None,
 ):
     """A :class:`~.env.SimulatedGazeEnv` with the profile's episode length, or a recorded one.
 
     ``landmarks="face"`` observes only the face landmarks (Fig. 3.5). ``env="recorded"``: a
     :class:`~.recorded.RecordedGazeEnv` on the profile's synthetic AVDIAR analogue, of ``split``
     (``evaluation``: the test protocol, see there); ``n_envs=None`` then gives one environment
-    per sequence played (:attr:`~.recorded.RecordedGazeEnv.n_streams`).
+    per sequence played (:attr:`~.recorded.RecordedGazeEnv.n_streams`). ``dataset="avdiar"``
+    plays the registered real AVDIAR's ``split`` instead (:func:`~.recorded.dataset_root`,
+    resolved in this process through the registry at ``registry_root``, default ``$HRI_DATA``);
+    None (default) or ``"synthetic"``: the analogue.
     """
     check_choice(env, "env", ENVS)
     if env == "recorded":
-        from .recorded import RecordedGazeEnv, default_root
+        from .recorded import RecordedGazeEnv, check_dataset, dataset_root, default_root
 
-        root = default_root(sizes)
-        if n_envs is None:
-            n_envs = 2 * sizes.avdiar_sequences[0 if split == "train" else 1]
+        if check_dataset(dataset) is None:
+            root = default_root(sizes)
+            if n_envs is None:
+                n_envs = 2 * sizes.avdiar_sequences[0 if split == "train" else 1]
+        else:
+            from ..data.avdiar import sequence_names
+
+            root = dataset_root(dataset, registry_root=registry_root)
+            if n_envs is None:
+                n_envs = 2 * len(sequence_names(root, split))
         return RecordedGazeEnv(
             n_envs,
             reward,
@@ -126,6 +138,8 @@ def make_env(
             perception=PerceptionConfig(landmarks=landmarks),
             evaluation=evaluation,
         )
+    if dataset is not None:
+        raise ValueError(f"dataset={dataset!r} is for env='recorded' only (got env={env!r})")
     return SimulatedGazeEnv(
         n_envs=n_envs,
         reward=reward,
@@ -147,6 +161,8 @@ def train_run(
     *,
     landmarks: str = "body",
     env: str = "simulated",
+    dataset: str | None = None,
+    registry_root=None,
     progress: bool = False,
     **overrides,
 ) -> Run:
@@ -156,7 +172,10 @@ def train_run(
     ``env="recorded"`` trains on the recorded training sequences for
     ``sizes.avdiar_train_steps`` steps, scores ``greedy`` on every test episode (§3.6.3) and
     also the greedy policy on the training sequences by the same protocol
-    (``info["train_greedy"]``, the *Training* columns).
+    (``info["train_greedy"]``, the *Training* columns). ``dataset="avdiar"`` (recorded only)
+    trains and scores on the registered real AVDIAR (:func:`make_env`; a worker resolves the
+    name through the registry at ``registry_root``, a plain path, default ``$HRI_DATA``) and
+    writes ``info["dataset"]``.
     """
     recorded = check_choice(env, "env", ENVS) == "recorded"
     cfg = DQNConfig(
@@ -168,15 +187,18 @@ def train_run(
         progress=progress,
         **overrides,
     )
-    train_env = make_env(reward, cfg.n_envs, seed, sizes, landmarks=landmarks, env=env)
+    data = {"dataset": dataset, "registry_root": registry_root}
+    train_env = make_env(reward, cfg.n_envs, seed, sizes, landmarks=landmarks, env=env, **data)
     start = time.perf_counter()
     agent = train_dqn(train_env, cfg)
     seconds = time.perf_counter() - start
     info = {"net": net, "reward": reward, "run": seed, "landmarks": landmarks, **overrides}
     if recorded:
         info["env"] = env
+        if dataset is not None:
+            info["dataset"] = dataset
         for split in ("train", "test"):
-            test = make_env(reward, None, EVAL_SEED, sizes, landmarks, env, split, True)
+            test = make_env(reward, None, EVAL_SEED, sizes, landmarks, env, split, True, **data)
             ev = evaluate(agent, test, test.test_steps(), seed=EVAL_SEED)
             episode_steps = test.test_episode_steps
             if split == "train":
@@ -202,7 +224,11 @@ def run_grid(
 ) -> tuple[pd.DataFrame, Runs]:
     """Train every row ``runs`` times, with seeds 0 … runs − 1.
 
-    A row is a dict of :func:`train_run`'s arguments besides ``seed`` and ``sizes``.
+    A row is a dict of :func:`train_run`'s arguments besides ``seed`` and ``sizes``. A row
+    with ``dataset`` (a real set's name, recorded rows only) keeps it among its settings, so
+    its runs are never taken for the synthetic row's (nor reused for it) and its table rows
+    say ``dataset``; its jobs carry the name and the registry's root (plain values) and each
+    worker resolves the registered files itself.
 
     ``reuse`` holds runs already trained with the same settings (e.g. Table 3.4's LFNet for
     Table 3.1's default window); their first ``runs`` are taken instead of training again.
@@ -214,15 +240,25 @@ def run_grid(
         ``seconds``), and the :class:`~.runs.Run` objects by row.
     """
     out = Runs()
+    extra = [{} for _ in rows]
     if any(row.get("env") == "recorded" for row in rows):
-        from .recorded import default_root
+        from ..data.registry import data_root
+        from .recorded import check_dataset, dataset_root
 
-        default_root(sizes)  # generate (or find) the data once, before the workers start
+        for row, more in zip(rows, extra, strict=True):
+            if row.get("env") == "recorded" and check_dataset(row.get("dataset")) is not None:
+                dataset_root(row["dataset"])  # registered? (fails here, not in a worker)
+                more["registry_root"] = str(data_root())
+        synthetic = [
+            check_dataset(r.get("dataset")) is None for r in rows if r.get("env") == "recorded"
+        ]
+        if any(synthetic):
+            dataset_root(None, sizes)  # generate (or find) the data once, before the workers
     reused = [list((reuse.get(**row) if reuse is not None else [])[:runs]) for row in rows]
     # the trainings to do (runs reused from another table are done already), side by side
     jobs = [
-        {**row, "seed": seed, "sizes": sizes}
-        for row, have in zip(rows, reused, strict=True)
+        {**row, **more, "seed": seed, "sizes": sizes}
+        for row, more, have in zip(rows, extra, reused, strict=True)
         for seed in range(len(have), runs)
     ]
     trained = iter(run_jobs(train_run, jobs, desc=desc, progress=progress))

@@ -45,7 +45,16 @@ from . import geometry as geo
 from .config import PerceptionConfig
 from .contract import check_targets, end_of_step, gaze_spaces, speaker_weight
 
-__all__ = ["FRAME_STEP", "MOVE_PX", "WINDOW_PX", "RecordedGazeEnv", "SingleRecordedGazeEnv"]
+__all__ = [
+    "DATASETS",
+    "FRAME_STEP",
+    "MOVE_PX",
+    "WINDOW_PX",
+    "RecordedGazeEnv",
+    "SingleRecordedGazeEnv",
+    "check_dataset",
+    "dataset_root",
+]
 
 #: The robot's camera window in pixels of the 1024 × 640 frames (§3.6.3).
 WINDOW_PX = (300, 200)
@@ -67,6 +76,74 @@ def default_root(sizes=None):
         n_test=sizes.avdiar_sequences[1],
         seconds=sizes.avdiar_seconds,
     )
+
+
+#: The real data sets the recorded environment plays (their manifest names, ``data_manifests/``).
+DATASETS: tuple[str, ...] = ("avdiar",)
+
+
+def check_dataset(dataset) -> str | None:
+    """``None`` for the synthetic analogue (``None`` or ``"synthetic"``), else the real set's name.
+
+    Raises
+    ------
+    ValueError
+        ``dataset`` is none of ``None``, ``"synthetic"`` and :data:`DATASETS`.
+    """
+    if dataset is None or dataset == "synthetic":
+        return None
+    if dataset not in DATASETS:
+        raise ValueError(
+            f"dataset must be None, 'synthetic' or one of {list(DATASETS)} (a registered real "
+            f"set), got {dataset!r}"
+        )
+    return str(dataset)
+
+
+def dataset_root(dataset=None, sizes=None, registry_root=None):
+    """The AVDIAR root the recorded environment plays: the synthetic analogue or a real set.
+
+    Parameters
+    ----------
+    dataset : {None, "synthetic", "avdiar"}
+        None (or "synthetic"): :func:`default_root` of ``sizes``, the synthetic analogue.
+        ``"avdiar"``: the registered real set's files
+        (:meth:`hri_workbench.data.registry.Registry.path`), resolved here, in the process that
+        plays them (a worker resolves it itself from the name).
+    sizes : Chapter3Sizes, optional
+        The synthetic analogue's sizes (not used for a real set, whose sequences are all
+        played, split by its ``splits.json`` or 16 / rest, :func:`hri_workbench.data.avdiar.
+        sequence_names`).
+    registry_root : path, optional
+        The registry's root (default ``$HRI_DATA``, :func:`hri_workbench.data.registry.
+        data_root`).
+
+    Returns
+    -------
+    Path
+
+    Raises
+    ------
+    NotRegisteredError
+        The real set is not registered (the message says ``hri-workbench data add avdiar``).
+    """
+    name = check_dataset(dataset)
+    if name is None:
+        return default_root(sizes)
+    from ..data.registry import Registry
+
+    path = Registry(registry_root).path(name)
+    # an archive unpacked with its top folder (AVDIAR/Seq01-…): the one folder below that holds
+    # the sequences
+    if not _has_sequences(path):
+        below = [d for d in sorted(path.iterdir()) if d.is_dir() and _has_sequences(d)]
+        if len(below) == 1:
+            return below[0]
+    return path
+
+
+def _has_sequences(folder) -> bool:
+    return any(d.is_dir() and avdiar._SEQ_NAME.match(d.name) for d in folder.iterdir())
 
 
 class RecordedGazeEnv(VectorEnv):
