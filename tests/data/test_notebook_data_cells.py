@@ -165,3 +165,82 @@ def test_notebook_02_data_cell_refuses_real_video_naming_what_is_missing(tmp_pat
         and "ground" in message
         and "$HRI_DATASET_COLLECTIVE_ACTIVITY" in message
     )
+
+
+def _write_avdiar(root):
+    """Two training and one test sequence in AVDIAR's own files (face_bb.txt, speakers.rttm).
+
+    Written by test_avdiar's writer of the real layout, 3 s at 25 fps each (14 decisions), two
+    persons, person 2 speaking for the first second; ``splits.json`` names the split.
+    """
+    from .test_avdiar import _real_layout
+
+    names = ["Seq01-2P-S0M1", "Seq02-2P-S1M0", "Seq03-2P-S0M0"]
+    faces = [f"{t},1,{300 + 4 * t},400,80,100" for t in range(75)]
+    faces += [f"{t},2,1500,300,60,80" for t in range(75)]
+    for name in names:
+        _real_layout(
+            root,
+            name=name,
+            face_lines=faces,
+            rttm=f"SPEAKER {name} 1 0.00 1.00 <NA> <NA> speaker2 <NA>\n",
+        )
+    (root / "splits.json").write_text(json.dumps({"train": names[:2], "test": names[2:]}))
+    return root
+
+
+def test_notebook_03_data_cell_plays_and_trains_on_the_registered_avdiar(tmp_path, monkeypatch):
+    import dataclasses
+
+    from hri_workbench.gaze import avdiar_column as avd
+    from hri_workbench.gaze import experiments as c3
+
+    notebook = "03_gaze_control"
+    monkeypatch.setenv("HRI_DATA", str(tmp_path / "registry"))
+    monkeypatch.delenv("HRI_DATASET_AVDIAR", raising=False)
+    hw.reports.set_notebook(notebook)
+    source = _data_cell(notebook)
+
+    # default: the synthetic analogue, nothing passed on
+    scope = {"hw": hw}
+    exec(source, scope)
+    assert scope["avdiar_set"] is None and not scope["data_choice"].real
+    saved = json.loads((hw.reports.notebook_dir() / "dataset.json").read_text())["metrics"]
+    assert saved["dataset"] == "synthetic"
+
+    # asked for but not registered: the error says how to register it
+    monkeypatch.setenv("HRI_DATASET_AVDIAR", "avdiar")
+    with pytest.raises(NotRegisteredError, match="hri-workbench data add avdiar"):
+        exec(source, {"hw": hw})
+
+    # registered: the cell picks it, the report names it, the recorded env plays its sequences
+    Registry().add("avdiar", _write_avdiar(tmp_path / "fixture"))
+    scope = {"hw": hw}
+    exec(source, scope)
+    assert scope["avdiar_set"] == "avdiar"
+    saved = json.loads((hw.reports.notebook_dir() / "dataset.json").read_text())["metrics"]
+    assert saved["dataset"] == "avdiar" and saved["tree_sha256"]
+    sizes = dataclasses.replace(
+        hw.profile("ci").gaze,
+        avdiar_train_steps=48,
+        learning_starts=16,
+        n_envs=2,
+        avdiar_runs=1,
+    )
+    test = c3.make_env("face", None, 0, sizes, env="recorded", split="test", dataset="avdiar")
+    assert test.n_streams == test.num_envs == 2  # the fixture's one test sequence and its flip
+    assert [s.name for s in test.sequences] == ["Seq03-2P-S0M0"] * 2
+    train = c3.make_env("face", None, 0, sizes, env="recorded", dataset=scope["avdiar_set"])
+    assert train.n_streams == 4 and {s.n_frames for s in train.sequences} == {75}
+
+    # one short training through the AVDIAR column, in a worker process: its rows name the set
+    monkeypatch.setenv("HRI_JOBS", "2")
+    table, runs = avd.run_table_3_4(
+        sizes, nets=("LFNet",), progress=False, dataset=scope["avdiar_set"]
+    )
+    assert len(table) == 2 and set(table["dataset"]) == {"avdiar"}
+    (run,) = runs.get(net="LFNet", reward="face", **avd.row("avdiar"))
+    assert run.info["dataset"] == "avdiar"
+    assert len(run.episodes) == 2 * 3  # the fixture's test sequence and its flip, 3 passes
+    assert runs.get(net="LFNet", reward="face", env="recorded") == []  # not the synthetic key
+    assert "this run (greedy, avdiar)" in avd.table_3_4(table).columns.get_level_values(0)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
+import pandas as pd
 import pytest
 
 import hri_workbench as hw
@@ -66,3 +67,59 @@ def test_study_rows_reuse_table_3_4s_default_run(sizes, monkeypatch):
     assert calls == [1] and table["window"].tolist() == [1, 5]
     laid = avd.study_table(table, "window")
     assert laid.loc[128, ("this run", "test")] == hw.reports.NOT_RUN
+
+
+def test_real_rows_are_kept_apart_from_the_synthetic_ones(sizes, monkeypatch, tmp_path):
+    from hri_workbench.gaze import recorded
+
+    jobs = []
+
+    def fake(net, reward, seed, sizes, **row):
+        jobs.append(row)
+        v = 2.0 if row.get("dataset") else 1.0
+        info = {"seconds": 1.0, "train_greedy": v, **{k: row[k] for k in row if k == "dataset"}}
+        return c3.Run(None, v, v, np.full(6, v), info)
+
+    monkeypatch.setattr(c3, "train_run", fake)
+    monkeypatch.setattr(recorded, "dataset_root", lambda dataset, sizes=None, **kw: tmp_path)
+    monkeypatch.setenv("HRI_DATA", str(tmp_path / "registry"))
+    assert avd.row() == avd.row("synthetic") == {"env": "recorded"}  # synthetic keys unchanged
+    synthetic, runs = avd.run_table_3_4(sizes, nets=("LFNet",), progress=False)
+    assert "dataset" not in synthetic and all("registry_root" not in j for j in jobs)
+    jobs.clear()
+    # the synthetic runs are not reused for the real set: both rows train again
+    real, real_runs = avd.run_table_3_4(
+        sizes, nets=("LFNet",), progress=False, reuse=runs, dataset="avdiar"
+    )
+    assert len(jobs) == 2 and {j["dataset"] for j in jobs} == {"avdiar"}
+    assert {j["registry_root"] for j in jobs} == {str(tmp_path / "registry")}  # a plain path
+    assert set(real["dataset"]) == {"avdiar"} and set(real["greedy"]) == {2.0}
+    assert (runs | real_runs).get(net="LFNet", reward="face", env="recorded")[0].greedy == 1.0
+    assert "this run (greedy)" in avd.table_3_4(synthetic).columns.get_level_values(0)
+    assert "this run (greedy, avdiar)" in avd.table_3_4(real).columns.get_level_values(0)
+    with pytest.raises(ValueError, match="mix data sets"):
+        avd.table_3_4(pd.concat([synthetic, real]))
+    jobs.clear()
+    table, _ = avd.run_study("window", sizes, values=(1, 5), reuse=real_runs, dataset="avdiar")
+    assert [j.get("window") for j in jobs] == [1] and set(table["dataset"]) == {"avdiar"}
+    assert ("this run (avdiar)", "test") in avd.study_table(table, "window").columns
+
+
+def test_a_dataset_is_checked(sizes):
+    with pytest.raises(ValueError, match="env='recorded' only"):
+        c3.make_env("face", 1, 0, sizes, dataset="avdiar")
+    with pytest.raises(ValueError, match="'biwi'"):
+        c3.make_env("face", 1, 0, sizes, env="recorded", dataset="biwi")
+    with pytest.raises(ValueError, match="'biwi'"):
+        avd.run_table_3_4(sizes, dataset="biwi", progress=False)
+
+
+def test_an_unregistered_real_set_is_refused_before_any_training(sizes, tmp_path, monkeypatch):
+    from hri_workbench.data.registry import NotRegisteredError
+
+    monkeypatch.setenv("HRI_DATA", str(tmp_path / "empty"))
+    monkeypatch.setattr(c3, "train_run", lambda **job: pytest.fail("trained"))
+    with pytest.raises(NotRegisteredError, match="hri-workbench data add avdiar"):
+        c3.make_env("face", None, 0, sizes, env="recorded", dataset="avdiar")
+    with pytest.raises(NotRegisteredError, match="hri-workbench data add avdiar"):
+        avd.run_table_3_4(sizes, nets=("LFNet",), dataset="avdiar", progress=False)
