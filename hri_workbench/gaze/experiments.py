@@ -138,7 +138,7 @@ def make_env(
             perception=PerceptionConfig(landmarks=landmarks),
             evaluation=evaluation,
         )
-    if dataset is not None:
+    if dataset not in (None, "synthetic"):
         raise ValueError(f"dataset={dataset!r} is for env='recorded' only (got env={env!r})")
     return SimulatedGazeEnv(
         n_envs=n_envs,
@@ -195,7 +195,7 @@ def train_run(
     info = {"net": net, "reward": reward, "run": seed, "landmarks": landmarks, **overrides}
     if recorded:
         info["env"] = env
-        if dataset is not None:
+        if dataset not in (None, "synthetic"):
             info["dataset"] = dataset
         for split in ("train", "test"):
             test = make_env(reward, None, EVAL_SEED, sizes, landmarks, env, split, True, **data)

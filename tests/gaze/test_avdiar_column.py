@@ -106,6 +106,7 @@ def test_real_rows_are_kept_apart_from_the_synthetic_ones(sizes, monkeypatch, tm
 
 
 def test_a_dataset_is_checked(sizes):
+    assert c3.make_env("face", 1, 0, sizes, dataset="synthetic").num_envs == 1  # the default
     with pytest.raises(ValueError, match="env='recorded' only"):
         c3.make_env("face", 1, 0, sizes, dataset="avdiar")
     with pytest.raises(ValueError, match="'biwi'"):
