@@ -5,6 +5,7 @@ The models are the regression core's (``hw.regression.GaussianUniformMixture``,
 
 ===================  ===========================================================================
 :mod:`.experiments`  the runs of Tables 5.1–5.4 and Figs. 5.3–5.8
+:mod:`.datasets`     each experiment's data: the synthetic analogue or the registered real set
 :mod:`.accuracy`     the L2 baseline's accuracy against its cost (what limits it)
 :mod:`.fits`         one of L2, Biweight, DeepGUM trained once on a frozen pretrained trunk
 :mod:`.outliers`     the controlled outliers of §5.4.4, the two-step yaw labels of §5.4.3

@@ -44,6 +44,7 @@ from ..parallel import run_jobs
 from ..regression.gum import GaussianUniformMixture
 from ..regression.metrics import landmark_failure_rate, outlier_precision_recall
 from ..regression.training import PrefixFeatures
+from .datasets import real_dataset
 from .fits import (
     Net,
     RobustFit,
@@ -58,6 +59,9 @@ from .thesis import THESIS_TABLE_5_4
 
 __all__ = [
     "FASHION_SUBSETS",
+    "FIGURE_5_8_VAL_SHARE",
+    "FLD_SCORED_VISIBILITY",
+    "LABELS",
     "SAFEGUARDED",
     "TABLES_5_1_5_2_SPLIT",
     "TABLE_5_3_SPLIT",
@@ -182,12 +186,49 @@ def _by_method(fits):
     return sorted(fits, key=lambda pair: _ALL_METHODS.index(pair[1].method))
 
 
+#: What the training labels of Tables 5.1–5.4 are: ``"simulated"`` (the synthetic analogue's
+#: true labels corrupted by the chapter's noise models) or ``"given"`` (the labels as they are:
+#: a real set's own, already noisy, labels, §5.4.1–5.4.3).
+LABELS = ("simulated", "given")
+
+
+def _labels(labels, data) -> str:
+    """``labels`` checked; None: "given" on a real data set, "simulated" on a synthetic one."""
+    if labels is None:
+        return "given" if real_dataset(data) else "simulated"
+    if labels not in LABELS:
+        raise ValueError(f"labels must be one of {LABELS} or None, got {labels!r}")
+    return labels
+
+
+def _name_dataset(frame: pd.DataFrame, data) -> pd.DataFrame:
+    """A last column ``dataset`` naming the real set the rows come from; none if synthetic."""
+    name = real_dataset(data)
+    if name:
+        frame["dataset"] = name
+    return frame
+
+
 # --------------------------------------------------------------------------------------------
 # Fig. 5.8
 
 
+#: The share of [166]'s training-list people that validate in Fig. 5.8 on LFW + NET (20 of the
+#: synthetic split's 60 + 20 %).
+FIGURE_5_8_VAL_SHARE = 0.25
+
+
 def figure_5_8_split(faces, seed: int = 0):
-    """The (train, validation, test) people of Fig. 5.8: 60 / 20 / 20 %, split with ``seed``."""
+    """The (train, validation, test) people of Fig. 5.8: 60 / 20 / 20 %, split with ``seed``.
+
+    On LFW + NET (:class:`~.datasets.LandmarkFaces`) the partition of [166] (§5.4.4): its test
+    list is the test set, and :data:`FIGURE_5_8_VAL_SHARE` of its training list's people
+    (drawn with ``seed``) validate.
+    """
+    if real_dataset(faces) == "lfw_net":
+        test_people = np.unique(faces.identity[faces.part == "test"])
+        tr, va, te = fold_indices(faces.identity, test_people, seed, FIGURE_5_8_VAL_SHARE)
+        return faces[tr], faces[va], faces[te]
     return identity_split(faces, (0.6, 0.2, 0.2), seed=seed)
 
 
@@ -224,7 +265,8 @@ def run_figure_5_8(
 ) -> tuple[pd.DataFrame, dict]:
     """Fig. 5.8: each outlier type and rate × L2, Biweight, DeepGUM on ``faces``.
 
-    The people are split 60/20/20 % (train / validation / test, :func:`figure_5_8_split`); the
+    The people are split 60/20/20 % (train / validation / test, :func:`figure_5_8_split`; on
+    LFW + NET, :class:`~.datasets.LandmarkFaces`, [166]'s partition); the
     training and validation annotations are corrupted (the validation set is part of the
     annotated data), the test annotations stay clean. DeepGUM's mixture is eq. 5.1–5.7's;
     ``safeguards`` adds a fourth method, :data:`SAFEGUARDED`, DeepGUM with the mixture's γ cap
@@ -276,7 +318,7 @@ def run_figure_5_8(
         for row, f in _by_method(done[i]):
             rows.append(row)
             fits[(row["type"], row["rate"], f.method)] = f
-    return pd.DataFrame(rows), fits
+    return _name_dataset(pd.DataFrame(rows), faces), fits
 
 
 def figure_5_8_cells(
@@ -393,13 +435,23 @@ def _table_5_4_row(fit: RobustFit, fold: int, errors: np.ndarray, train_outliers
 
 
 def run_table_5_4(
-    heads, net_spec: Net, sizes: Chapter5Sizes, *, seed: int = 0, progress: bool = True
+    heads,
+    net_spec: Net,
+    sizes: Chapter5Sizes,
+    *,
+    seed: int = 0,
+    progress: bool = True,
+    labels: str | None = None,
 ) -> tuple[pd.DataFrame, dict]:
     """Table 5.4: k-fold cross-validation by person on yaw labels corrupted by two-step labelling.
 
     The training and validation labels are corrupted by :func:`~.outliers.two_step_labels`; the
-    errors are measured against the true yaw of the test people. The folds are
-    :func:`~hri_workbench.data.faces.identity_folds` (``sizes.folds`` of them, dealt with
+    errors are measured against the true yaw of the test people. On McGill
+    (:class:`~.datasets.YawHeads`, ``labels`` "given", the default there) the labels are
+    McGill's own, already from a two-step labelling (§5.4.3): nothing is corrupted, the errors
+    are against the given labels, the folds are by video (the heads' ``identity``), and the
+    precision and recall of the outliers found are NaN (the true outliers are unknown). The
+    folds are :func:`~hri_workbench.data.faces.identity_folds` (``sizes.folds`` of them, dealt with
     ``seed``), fold i's validation people drawn with ``seed + i``.
 
     Returns
@@ -410,9 +462,12 @@ def run_table_5_4(
         (fold, method) (their ``info["errors"]`` are the per-image absolute errors).
     """
     yaw = heads.pose[:, 1:2].astype(np.float64)
-    noisy, mask = two_step_labels(
-        yaw[:, 0], sizes.yaw_outlier_rate, seed=seed, noise_std=sizes.yaw_noise_std
-    )
+    if _labels(labels, heads) == "simulated":
+        noisy, mask = two_step_labels(
+            yaw[:, 0], sizes.yaw_outlier_rate, seed=seed, noise_std=sizes.yaw_noise_std
+        )
+    else:
+        noisy, mask = yaw[:, 0].copy(), np.zeros(len(yaw), dtype=bool)
     noisy = noisy[:, None]
     pre_all = net_spec.prefix(heads.images, mirror=True)
     groups = identity_folds(heads, sizes.folds, seed=seed)
@@ -440,7 +495,7 @@ def run_table_5_4(
         for row, f in _by_method(p for r in done[n_jobs * fold : n_jobs * (fold + 1)] for p in r):
             rows.append(row)
             fits[(row["fold"], f.method)] = f
-    return pd.DataFrame(rows), fits
+    return _name_dataset(pd.DataFrame(rows), heads), fits
 
 
 def _opposite_yaw(targets):
@@ -491,7 +546,14 @@ def _same_age(targets):
 
 
 def run_table_5_3(
-    heads, ages, net_spec: Net, sizes: Chapter5Sizes, *, seed: int = 0, progress: bool = True
+    heads,
+    ages,
+    net_spec: Net,
+    sizes: Chapter5Sizes,
+    *,
+    seed: int = 0,
+    progress: bool = True,
+    labels: str | None = None,
 ) -> tuple[pd.DataFrame, dict]:
     """Table 5.3 (§5.4.2): age estimation with web-like label noise; L2, Biweight, DeepGUM.
 
@@ -501,17 +563,24 @@ def run_table_5_3(
     Dex and DexGUM (age as a classification over years, then the softmax's expected value) are
     not built here.
 
+    On CACD (:class:`~hri_workbench.data.cacd.AgeData`; ``labels`` "given", the default there)
+    the training ages are CACD's own, web-noisy ones (§5.4.2): nothing is corrupted; the split is
+    the data's ``part`` when it has one (a split file), else by celebrity as above; the errors
+    are against the given ages, and the outliers' precision and recall are NaN (unknown).
+
     Parameters
     ----------
-    heads : HeadPoseData
-        :func:`~hri_workbench.data.faces.ages.render_aged_heads`'s images.
+    heads : HeadPoseData or AgeData
+        :func:`~hri_workbench.data.faces.ages.render_aged_heads`'s images, or CACD's.
     ages : ndarray (N,)
-        Their true ages (years).
+        Their true (or, on CACD, given) ages (years).
     net_spec : Net
         ``output_dim`` 1.
     sizes : Chapter5Sizes
     seed : int
     progress : bool
+    labels : {"simulated", "given"}, optional
+        :data:`LABELS`; default "given" on a real set, "simulated" otherwise.
 
     Returns
     -------
@@ -525,10 +594,19 @@ def run_table_5_3(
     if ages.shape != (len(heads),):
         raise ValueError(f"ages must have shape ({len(heads)},) like heads, got {ages.shape}")
     rows_all = np.arange(len(heads))
-    parts = identity_split(heads, TABLE_5_3_SPLIT, seed=seed)
-    people = [np.unique(part.identity) for part in parts]
-    tr, va, te = (rows_all[np.isin(heads.identity, p)] for p in people)
-    noisy, mask = _age_labels(ages[tr], sizes.age_outlier_rate, seed)
+    if real_dataset(heads) == "cacd" and (heads.part != "").any():
+        tr, va, te = (np.flatnonzero(heads.part == p) for p in ("train", "val", "test"))
+        if not (len(tr) and len(va) and len(te)):
+            counts = {p: int((heads.part == p).sum()) for p in ("train", "val", "test")}
+            raise ValueError(f"CACD's part must give train, val and test images, got {counts}")
+    else:
+        parts = identity_split(heads, TABLE_5_3_SPLIT, seed=seed)
+        people = [np.unique(part.identity) for part in parts]
+        tr, va, te = (rows_all[np.isin(heads.identity, p)] for p in people)
+    if _labels(labels, heads) == "simulated":
+        noisy, mask = _age_labels(ages[tr], sizes.age_outlier_rate, seed)
+    else:
+        noisy, mask = ages[tr].copy(), np.zeros(len(tr), dtype=bool)
     pre = net_spec.prefix(heads.images, mirror=True)
     shared = {
         "net_spec": net_spec,
@@ -555,7 +633,7 @@ def run_table_5_3(
         row.pop("RMSE")
         out_rows.append(row)
         fits[f.method] = f
-    return pd.DataFrame(out_rows), fits
+    return _name_dataset(pd.DataFrame(out_rows), heads), fits
 
 
 def _age_labels(ages, rate, seed):
@@ -574,6 +652,11 @@ TABLES_5_1_5_2_SPLIT = (0.7, 0.15, 0.15)
 #: The subsets of Tables 5.1 (upper body) and 5.2 (full and lower body), in the notebook's order.
 FASHION_SUBSETS = ("upper", "full", "lower")
 
+#: The visibility codes of FLD's test landmarks that Tables 5.1–5.2 score: 0 visible and
+#: 1 occluded; 2 (truncated: outside the image, at (0, 0) in the file) is left out. The thesis
+#: and the authors' code do not say; every landmark is trained on as given (§A.2, Fig. A.3).
+FLD_SCORED_VISIBILITY = (0, 1)
+
 
 def run_fashion(
     bodies,
@@ -583,6 +666,7 @@ def run_fashion(
     *,
     seed: int = 0,
     progress: bool = True,
+    labels: str | None = None,
 ) -> tuple[pd.DataFrame, dict, object]:
     """One subset of Tables 5.1–5.2 (§5.4.1): L2, Biweight and DeepGUM on fashion landmarks.
 
@@ -594,15 +678,24 @@ def run_fashion(
     the test labels stay clean. DeepGUM's r is landmark-wise, as in the thesis.
     :func:`run_tables_5_1_5_2` runs several subsets in one batch of jobs.
 
+    On FLD (``bodies`` a dict of :class:`~hri_workbench.data.fld.FashionLandmarkData` by subset,
+    :func:`~.datasets.fashion_bodies`; ``labels`` "given", the default there) the labels are
+    FLD's own, crowd-made (§5.4.1): no simulated noise; FLD's official split (``part``); every
+    landmark is trained on as given and the test errors count the landmarks whose visibility is
+    in :data:`FLD_SCORED_VISIBILITY` (the others are NaN in ``info["errors"]``); the outliers'
+    precision and recall are NaN (unknown).
+
     Parameters
     ----------
-    bodies : BodyPoseData
+    bodies : BodyPoseData or dict
     subset : {"upper", "lower", "full"}
     net_spec_for : callable
         ``net_spec_for(output_dim)`` gives the :class:`~.fits.Net` of the subset.
     sizes : Chapter5Sizes
     seed : int
     progress : bool
+    labels : {"simulated", "given"}, optional
+        :data:`LABELS`; default "given" on FLD, "simulated" on the rendered bodies.
 
     Returns
     -------
@@ -613,7 +706,7 @@ def run_fashion(
         pixels); and the test images (for Fig. 5.4).
     """
     rows, fits, tests = run_tables_5_1_5_2(
-        bodies, net_spec_for, sizes, subsets=(subset,), seed=seed, progress=progress
+        bodies, net_spec_for, sizes, subsets=(subset,), seed=seed, progress=progress, labels=labels
     )
     return rows, fits[subset], tests[subset]
 
@@ -626,6 +719,7 @@ def run_tables_5_1_5_2(
     subsets=FASHION_SUBSETS,
     seed: int = 0,
     progress: bool = True,
+    labels: str | None = None,
 ) -> tuple[pd.DataFrame, dict, dict]:
     """Tables 5.1–5.2: :func:`run_fashion` for every subset, their trainings in one batch.
 
@@ -644,7 +738,8 @@ def run_tables_5_1_5_2(
     unknown = [s for s in subsets if s not in FASHION_SUBSETS]
     if unknown or not subsets:
         raise ValueError(f"subsets must be some of {FASHION_SUBSETS}, got {tuple(subsets)!r}")
-    setups = {s: _fashion_setup(bodies, s, net_spec_for, sizes, seed) for s in subsets}
+    labels = _labels(labels, bodies)
+    setups = {s: _fashion_setup(bodies, s, net_spec_for, sizes, seed, labels) for s in subsets}
     jobs, cost, owner = [], [], []
     for s, (shared, *_) in setups.items():
         for methods in _JOB_METHODS:
@@ -654,27 +749,66 @@ def run_tables_5_1_5_2(
     name = "Tables 5.1-5.2" + (f" {subsets[0]}" if len(subsets) == 1 else "")
     done = run_jobs(_fit_all, jobs, desc=name, progress=progress, cost=cost)
     frames, fits, tests = [], {}, {}
-    for s, (_, test, names, y_tr, mask) in setups.items():
+    for s, (_, test, names, y_tr, mask, scored) in setups.items():
         group = [f for o, g in zip(owner, done, strict=True) if o == s for f in g]
-        frame, fits[s] = _fashion_rows(s, group, test, names, y_tr, mask)
+        frame, fits[s] = _fashion_rows(s, group, test, names, y_tr, mask, scored)
         frames.append(frame)
         tests[s] = test
-    return pd.concat(frames, ignore_index=True), fits, tests
+    return _name_dataset(pd.concat(frames, ignore_index=True), bodies), fits, tests
 
 
-def _fashion_setup(bodies, subset, net_spec_for, sizes, seed):
-    """One subset's data and jobs: (the jobs' shared arguments, test, names, labels, mask)."""
-    from ..data.bodies.fashion import FashionMirror, crowd_noise, fashion_subset
+def _fashion_data(bodies, subset, size, seed):
+    """One subset's (data, train, val, test, names, mirror order, scored test landmarks or None)."""
+    from ..data.bodies.fashion import FASHION_SUBSETS, _mirror_order, fashion_subset
 
-    data = fashion_subset(bodies, subset, size=net_spec_for(2).image_size)
+    if real_dataset(bodies) == "fld":
+        if subset not in bodies:
+            raise ValueError(f"FLD's data have no subset {subset!r} (they have {list(bodies)})")
+        data = bodies[subset]
+        if data.image_size != size:
+            raise ValueError(
+                f"FLD's {subset} images are {data.image_size} pixels, the network takes {size}"
+            )
+        train, val, test = (data[np.flatnonzero(data.part == p)] for p in ("train", "val", "test"))
+        if not (len(train) and len(val) and len(test)):
+            counts = {p: int((data.part == p).sum()) for p in ("train", "val", "test")}
+            raise ValueError(f"FLD's {subset} part must give train, val and test images: {counts}")
+        # the loader's landmarks are in the order of Tables 5.1-5.2's columns
+        names = FASHION_SUBSETS[subset]
+        scored = np.isin(test.visibility, FLD_SCORED_VISIBILITY)
+        return data, train, val, test, names, _mirror_order(names), scored
+    data = fashion_subset(bodies, subset, size=size)
     train, val, test = identity_split(data, TABLES_5_1_5_2_SPLIT, seed=seed)
-    size, names, k = data.image_size, data.names, len(data.names)
-    y_tr, mask = crowd_noise(
-        train.landmarks, names, size, sizes.fashion_misplaced, sizes.fashion_swapped, seed=seed
+    return data, train, val, test, data.names, data.mirror_order, None
+
+
+def _fashion_setup(bodies, subset, net_spec_for, sizes, seed, labels="simulated"):
+    """One subset's data and jobs.
+
+    (the jobs' shared arguments, test, names, labels, mask, the scored test landmarks or None)
+    """
+    from ..data.bodies.fashion import FashionMirror, crowd_noise
+
+    data, train, val, test, names, order, scored = _fashion_data(
+        bodies, subset, net_spec_for(2).image_size, seed
     )
-    y_va, _ = crowd_noise(
-        val.landmarks, names, size, sizes.fashion_misplaced, sizes.fashion_swapped, seed=seed + 1
-    )
+    size, k = data.image_size, len(names)
+    if labels == "simulated":
+        y_tr, mask = crowd_noise(
+            train.landmarks, names, size, sizes.fashion_misplaced, sizes.fashion_swapped, seed=seed
+        )
+        y_va, _ = crowd_noise(
+            val.landmarks,
+            names,
+            size,
+            sizes.fashion_misplaced,
+            sizes.fashion_swapped,
+            seed=seed + 1,
+        )
+    else:
+        y_tr = np.array(train.landmarks, dtype=np.float64)
+        y_va = np.array(val.landmarks, dtype=np.float64)
+        mask = np.zeros(y_tr.shape[:2], dtype=bool)
     net_spec = net_spec_for(2 * k)
     prefixes = [
         net_spec.prefix(train.images, mirror=True),
@@ -690,19 +824,32 @@ def _fashion_setup(bodies, subset, net_spec_for, sizes, seed):
         "seed": seed,
         "info": {"task": f"fashion/{subset}"},
         "granularity": "landmark",
-        "mirror_targets": FashionMirror(data.mirror_order, float(size)),
-        "mirror_weights": FashionMirror(data.mirror_order, None),
+        "mirror_targets": FashionMirror(order, float(size)),
+        "mirror_weights": FashionMirror(order, None),
     }
-    return shared, test, names, y_tr, mask
+    return shared, test, names, y_tr, mask, scored
 
 
-def _fashion_rows(subset, group, test, names, y_tr, mask):
-    """One subset's rows (per-landmark errors, outliers found) and fits by method."""
+def _finite_mean(errors) -> float:
+    """The mean of the finite ``errors`` (NaN where none is)."""
+    errors = errors[np.isfinite(errors)]
+    return float(errors.mean()) if errors.size else np.nan
+
+
+def _fashion_rows(subset, group, test, names, y_tr, mask, scored=None):
+    """One subset's rows (per-landmark errors, outliers found) and fits by method.
+
+    ``scored`` (N_test, K): the test landmarks that count (None: all); the others' errors are
+    NaN and left out of the means.
+    """
     k = len(names)
+    mean = np.mean if scored is None else _finite_mean
     rows, fits = [], {}
     for f in sorted(group, key=lambda f: _METHODS.index(f.method)):
         pred = f.predictions.reshape(len(test), k, 2)
         err = np.linalg.norm(pred - test.landmarks, axis=2)
+        if scored is not None:
+            err = np.where(scored, err, np.nan)
         f.info.update(errors=err, train_labels=y_tr, train_outliers=mask)
         found = detection_masks(f, "landmark")
         prec = rec = np.nan
@@ -712,8 +859,8 @@ def _fashion_rows(subset, group, test, names, y_tr, mask):
             {
                 "subset": subset,
                 "method": f.method,
-                **{name: float(err[:, i].mean()) for i, name in enumerate(names)},
-                "Avg.": float(err.mean()),
+                **{name: float(mean(err[:, i])) for i, name in enumerate(names)},
+                "Avg.": float(mean(err)),
                 "called_outliers": np.nan if found is None else 100 * float(found.mean()),
                 "precision": prec,
                 "recall": rec,
@@ -727,13 +874,18 @@ def _fashion_rows(subset, group, test, names, y_tr, mask):
 def failure_curves(fits: dict, thresholds) -> pd.DataFrame:
     """Fig. 5.3: the share (%) of test landmarks farther than each threshold, per method.
 
-    ``fits``: :func:`run_fashion`'s fits by method (their ``info["errors"]``).
+    ``fits``: :func:`run_fashion`'s fits by method (their ``info["errors"]``; the landmarks not
+    scored, NaN on FLD, are left out).
     """
+
+    def scored(errors):
+        return errors if np.isfinite(errors).all() else errors[np.isfinite(errors)]
+
     rows = [
         {
             "method": m,
             "threshold": float(t),
-            "failure_rate": 100 * float((f.info["errors"] > t).mean()),
+            "failure_rate": 100 * float((scored(f.info["errors"]) > t).mean()),
         }
         for m, f in fits.items()
         for t in np.asarray(thresholds, dtype=float)
