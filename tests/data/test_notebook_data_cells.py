@@ -165,3 +165,136 @@ def test_notebook_02_data_cell_refuses_real_video_naming_what_is_missing(tmp_pat
         and "ground" in message
         and "$HRI_DATASET_COLLECTIVE_ACTIVITY" in message
     )
+
+
+def _write_mcgill(root):
+    """Two videos of two annotated frames each (the layout ``hw.data.mcgill`` reads)."""
+    for video in ("video01", "video02"):
+        (root / video).mkdir(parents=True)
+        for i in (1, 2):
+            Image.new("RGB", (64, 48), (90, 60, 30)).save(root / video / f"{i:05d}.png")
+        (root / video / "yaw.txt").write_text("00001.png -45.5\n00002.png 10\n")
+    return root
+
+
+def _write_fld(root):
+    """FLD's landmark list and official partition: three upper-body, one lower, one full image."""
+    marks = {
+        "img/Tee/img_00000001.jpg": "1 0 0 10 20 0 30 20 1 40 50 0 60 50 2 0 0 0 90 90",
+        "img/Tee/img_00000002.jpg": "1 0 0 11 21 0 31 21 0 41 51 0 61 51 0 71 71 0 91 91",
+        "img/Tee/img_00000003.jpg": "1 0 0 12 22 0 32 22 0 42 52 0 62 52 0 72 72 0 92 92",
+        "img/Jeans/img_00000004.jpg": "2 0 0 10 20 0 30 20 0 40 50 0 60 50",
+        "img/Dress/img_00000005.jpg": "3 0" + " 0 20 20" * 8,
+    }
+    parts = ["train", "val", "test", "train", "test"]
+    for name in marks:
+        (root / name).parent.mkdir(parents=True, exist_ok=True)
+        Image.new("RGB", (300, 200), (200, 40, 40)).save(root / name)
+    (root / "Anno").mkdir()
+    lines = [f"{name} {m}" for name, m in marks.items()]
+    (root / "Anno" / "list_landmarks.txt").write_text(
+        "\n".join([str(len(lines)), "image_name clothes_type variation_type ...", *lines]) + "\n"
+    )
+    (root / "Eval").mkdir()
+    lines = [f"{name} {p}" for name, p in zip(marks, parts, strict=True)]
+    (root / "Eval" / "list_eval_partition.txt").write_text(
+        "\n".join([str(len(lines)), "image_name evaluation_status", *lines]) + "\n"
+    )
+    return root
+
+
+def _write_cacd(root):
+    """Three CACD images of two celebrities (the age and the name are in the file name)."""
+    (root / "CACD2000").mkdir(parents=True)
+    for name in (
+        "14_Aaron_Johnson_0001.jpg",
+        "15_Aaron_Johnson_0002.jpg",
+        "53_Emma_Stone_0001.jpg",
+    ):
+        Image.new("RGB", (50, 50), (90, 60, 30)).save(root / "CACD2000" / name)
+    return root
+
+
+#: notebook 05's real data sets and their fixture writers
+CHAPTER_5 = {
+    "lfw_net": _write_lfw_net,
+    "mcgill": _write_mcgill,
+    "fld": _write_fld,
+    "cacd": _write_cacd,
+}
+
+
+def test_notebook_05_data_cell_gives_each_experiment_its_registered_set(tmp_path, monkeypatch):
+    import hri_workbench.robust as c5
+    from hri_workbench.data.cacd import AgeData
+    from hri_workbench.data.fld import FashionLandmarkData
+
+    notebook = "05_deepgum"
+    monkeypatch.setenv("HRI_DATA", str(tmp_path / "registry"))
+    for name in CHAPTER_5:
+        monkeypatch.delenv(f"HRI_DATASET_{name.upper()}", raising=False)
+    hw.reports.set_notebook(notebook)
+    source = _data_cell(notebook)
+    assert set(c5.datasets.REAL_DATASETS.values()) == set(CHAPTER_5)
+
+    # default: every experiment on its synthetic analogue
+    scope = {"hw": hw, "c5": c5}
+    exec(source, scope)
+    assert set(scope["choices"]) == set(CHAPTER_5)
+    assert not any(choice.real for choice in scope["choices"].values())
+    saved = json.loads((hw.reports.notebook_dir() / "dataset.json").read_text())["metrics"]
+    assert {saved[name]["dataset"] for name in CHAPTER_5} == {"synthetic"}
+
+    # asked for but not registered: the error says how to register it
+    for name in CHAPTER_5:
+        monkeypatch.setenv(f"HRI_DATASET_{name.upper()}", name)
+        with pytest.raises(NotRegisteredError, match=f"hri-workbench data add {name}"):
+            exec(source, {"hw": hw, "c5": c5})
+        monkeypatch.delenv(f"HRI_DATASET_{name.upper()}")
+
+    # registered: the cell chooses them, the report names them
+    for name, write in CHAPTER_5.items():
+        Registry().add(name, write(tmp_path / name))
+        monkeypatch.setenv(f"HRI_DATASET_{name.upper()}", name)
+    scope = {"hw": hw, "c5": c5}
+    exec(source, scope)
+    saved = json.loads((hw.reports.notebook_dir() / "dataset.json").read_text())["metrics"]
+    for name in CHAPTER_5:
+        assert scope["choices"][name].real
+        assert saved[name]["dataset"] == name and saved[name]["tree_sha256"]
+
+    # the notebook's data lines (the experiment cells' `= c5.datasets.` lines) load the objects
+    # each experiment takes
+    nb = json.loads((notebooks_root() / f"{notebook}.ipynb").read_text())
+    lines = [
+        line
+        for cell in nb["cells"]
+        if cell["cell_type"] == "code"
+        for line in "".join(cell["source"]).splitlines()
+        if " = c5.datasets." in line
+    ]
+    assert len(lines) == 4, lines
+    scope.update(R=SimpleNamespace(image_size=16), S=hw.profile("ci").robust)
+    for line in lines:
+        exec(line, scope)
+    faces = scope["faces"]
+    assert isinstance(faces, c5.datasets.LandmarkFaces) and len(faces) == 5
+    assert faces.landmarks.shape == (5, 5, 2) and faces.image_size == 16
+    assert faces.part.tolist() == ["train"] * 4 + ["test"]
+    train, val, test = c5.figure_5_8_split(faces)
+    assert (len(train) + len(val), len(test)) == (4, 1)
+    heads = scope["yaw_heads"]
+    assert isinstance(heads, c5.datasets.YawHeads) and len(heads) == 4
+    assert heads.pose[:, 1].tolist() == [-45.5, 10, -45.5, 10]
+    assert heads.identity.tolist() == [0, 0, 1, 1]  # the video
+    bodies = scope["bodies"]
+    assert list(bodies) == list(c5.experiments.FASHION_SUBSETS)
+    assert all(isinstance(b, FashionLandmarkData) for b in bodies.values())
+    assert bodies["upper"].landmarks.shape == (3, 6, 2)
+    assert bodies["upper"].part.tolist() == ["train", "val", "test"]
+    assert (len(bodies["lower"]), len(bodies["full"])) == (1, 1)
+    assert bodies["full"].landmarks.shape == (1, 8, 2)
+    aged, ages = scope["aged"], scope["ages"]
+    assert isinstance(aged, AgeData) and aged.image_size == 16
+    assert ages.tolist() == [14, 15, 53] and aged.identity.tolist() == [0, 0, 1]
+    assert {c5.datasets.real_dataset(x) for x in (faces, heads, bodies, aged)} == set(CHAPTER_5)
