@@ -261,7 +261,7 @@ def run_figure_5_8(
     *,
     seed: int = 0,
     progress: bool = True,
-    safeguards: bool = False,
+    safeguards=False,
 ) -> tuple[pd.DataFrame, dict]:
     """Fig. 5.8: each outlier type and rate × L2, Biweight, DeepGUM on ``faces``.
 
@@ -270,7 +270,9 @@ def run_figure_5_8(
     training and validation annotations are corrupted (the validation set is part of the
     annotated data), the test annotations stay clean. DeepGUM's mixture is eq. 5.1–5.7's;
     ``safeguards`` adds a fourth method, :data:`SAFEGUARDED`, DeepGUM with the mixture's γ cap
-    and BIC check (not in the thesis), started from the same L2 weights.
+    and BIC check (not in the thesis), started from the same L2 weights: ``True`` at every rate,
+    a sequence of rates at those only (``sizes.safeguard_rates``: the ``class`` profile trains it
+    at 30 % only, for its budget), ``False`` nowhere.
 
     Returns
     -------
@@ -288,6 +290,7 @@ def run_figure_5_8(
         "test": net_spec.prefix(test.images, mirror=False),
     }
     cells = [(t, r) for t in sizes.outlier_types for r in sizes.rates]
+    guarded = _safeguarded_rates(safeguards, sizes.rates)
     # at rate 0 every type leaves the labels as they are, so L2 and Biweight train once there:
     # the rate-0 cells are one job; every other cell is a job of its own, side by side
     clean = [i for i, (_, rate) in enumerate(cells) if rate == 0]
@@ -298,7 +301,8 @@ def run_figure_5_8(
     jobs, cost = [], []
     for group in groups:
         n_gum = len({GRANULARITY[cells[i][0]] for i in group})  # DeepGUMs a clean group trains
-        for methods in _JOB_METHODS_SAFEGUARDED if safeguards else _JOB_METHODS:
+        safe = cells[group[0]][1] in guarded  # a group's cells share their rate
+        for methods in _JOB_METHODS_SAFEGUARDED if safe else _JOB_METHODS:
             jobs.append(
                 {
                     **shared,
@@ -319,6 +323,19 @@ def run_figure_5_8(
             rows.append(row)
             fits[(row["type"], row["rate"], f.method)] = f
     return _name_dataset(pd.DataFrame(rows), faces), fits
+
+
+def _safeguarded_rates(safeguards, rates) -> set[float]:
+    """The rates at which :func:`run_figure_5_8` trains :data:`SAFEGUARDED`."""
+    if isinstance(safeguards, bool):
+        return set(rates) if safeguards else set()
+    chosen = {float(r) for r in safeguards}
+    unknown = sorted(chosen - {float(r) for r in rates})
+    if unknown:
+        raise ValueError(
+            f"safeguards: rates {unknown} are not among Fig. 5.8's rates {tuple(rates)}"
+        )
+    return chosen
 
 
 def figure_5_8_cells(

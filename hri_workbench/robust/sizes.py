@@ -23,6 +23,10 @@ class Chapter5Sizes:
         Outlier rates of Fig. 5.8 (the thesis: 0 … 50 %).
     outlier_types : tuple of str
         Of :data:`~.outliers.OUTLIER_TYPES`.
+    safeguard_rates : tuple of float
+        The rates of Fig. 5.8 at which DeepGUM with the mixture's safeguards (not in the thesis)
+        is also trained, beside the thesis's DeepGUM (``class``: 30 % only, for the budget;
+        ``full``: every rate).
     yaw_images, yaw_identities, folds : int
         The McGill-like set of §5.4.3 and its k-fold cross-validation (the thesis: 7 folds).
     yaw_outlier_rate, yaw_noise_std : float
@@ -50,6 +54,7 @@ class Chapter5Sizes:
     landmark_identities: int
     rates: tuple[float, ...]
     outlier_types: tuple[str, ...]
+    safeguard_rates: tuple[float, ...]
     yaw_images: int
     yaw_identities: int
     folds: int
@@ -78,6 +83,7 @@ register_sizes(
             landmark_identities=10,
             rates=(0.3,),
             outlier_types=("l-UGO", "g-UGO", "NGO"),
+            safeguard_rates=(0.3,),
             yaw_images=240,
             yaw_identities=9,
             folds=3,
@@ -100,8 +106,9 @@ register_sizes(
         "class": Chapter5Sizes(
             landmark_images=2000,
             landmark_identities=40,
-            rates=(0.0, 0.1, 0.3, 0.5),
+            rates=(0.0, 0.3, 0.5),
             outlier_types=("l-UGO", "g-UGO", "NGO"),
+            safeguard_rates=(0.3,),
             yaw_images=2400,
             yaw_identities=48,
             folds=3,
@@ -112,7 +119,7 @@ register_sizes(
             max_epochs=30,
             patience=5,
             max_outer=5,
-            fashion_images=1_500,
+            fashion_images=1_000,
             fashion_identities=60,
             fashion_misplaced=0.1,
             fashion_swapped=0.05,
@@ -126,6 +133,7 @@ register_sizes(
             landmark_identities=200,
             rates=(0.0, 0.1, 0.2, 0.3, 0.4, 0.5),
             outlier_types=("l-UGO", "g-UGO", "NGO"),
+            safeguard_rates=(0.0, 0.1, 0.2, 0.3, 0.4, 0.5),
             yaw_images=20_000,
             yaw_identities=35,
             folds=7,

@@ -233,3 +233,25 @@ def test_figure_5_8_with_safeguards_adds_a_row_per_cell(faces, monkeypatch):
     assert frame.loc[frame["method"] == c5.SAFEGUARDED, "outer_iterations"].notna().all()
     plain, _ = c5.run_figure_5_8(faces, _FakeNet(), sizes, progress=False)
     assert c5.SAFEGUARDED not in set(plain["method"])
+
+
+def test_figure_5_8_trains_the_safeguarded_deepgum_at_the_chosen_rates_only(faces, monkeypatch):
+    monkeypatch.setenv("HRI_JOBS", "1")  # the fake fit_robust lives in this process only
+    calls = []
+    fake = _fake_fit_robust(calls)
+
+    def fit_robust(method, *args, gum_safeguards=False, **kw):
+        return fake(method, *args, **kw)
+
+    monkeypatch.setattr(c5, "fit_robust", fit_robust)
+    sizes = dataclasses.replace(
+        hw.profile("ci").robust, rates=(0.0, 0.3), outlier_types=("l-UGO", "NGO")
+    )
+    frame, _ = c5.run_figure_5_8(faces, _FakeNet(), sizes, progress=False, safeguards=(0.3,))
+    guarded = frame[frame["method"] == c5.SAFEGUARDED]
+    assert sorted(guarded["type"]) == ["NGO", "l-UGO"] and set(guarded["rate"]) == {0.3}
+    assert len(frame[frame["method"] == "DeepGUM"]) == 4  # the thesis's DeepGUM everywhere
+    everywhere, _ = c5.run_figure_5_8(faces, _FakeNet(), sizes, progress=False, safeguards=True)
+    assert len(everywhere[everywhere["method"] == c5.SAFEGUARDED]) == 4
+    with pytest.raises(ValueError, match=r"rates \[0.1\] are not among"):
+        c5.run_figure_5_8(faces, _FakeNet(), sizes, progress=False, safeguards=(0.1,))
