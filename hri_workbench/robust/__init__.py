@@ -32,6 +32,7 @@ _EXPORTS = {
     "run_table_5_4": "experiments",
     "run_table_5_3": "experiments",
     "run_fashion": "experiments",
+    "run_clean_seeds": "experiments",
     "run_tables_5_1_5_2": "experiments",
     "failure_curves": "experiments",
     "accuracy_vs_cost": "accuracy",

@@ -76,6 +76,7 @@ __all__ = [
     "fit_robust",
     "landmark_mirror_weights",
     "residual_mixture",
+    "run_clean_seeds",
     "run_fashion",
     "run_figure_5_8",
     "run_table_5_3",
@@ -387,6 +388,74 @@ def figure_5_8_cells(
             f.info["train_labels"] = labels
             out[i].append((_figure_5_8_row(f, kind, rate, gran, truth, test), f))
     return out
+
+
+def run_clean_seeds(
+    faces,
+    net_spec: Net,
+    sizes: Chapter5Sizes,
+    *,
+    reuse: dict | None = None,
+    methods=("L2", "Biweight"),
+    progress: bool = True,
+) -> pd.DataFrame:
+    """How much one seed says: ``methods`` on Fig. 5.8's clean labels, once per seed.
+
+    Fig. 5.8 trains each method once (seed 0). Here the same people and labels (rate 0, the
+    first outlier type's granularity, :func:`figure_5_8_split` with seed 0) are trained again
+    with the seeds 1 … ``sizes.clean_seeds`` − 1, which change only the network's initialisation
+    of what the pretext did not train, the shuffling and the mirroring: the spread of the
+    failure rate over seeds is the noise that a single-seed comparison of the methods (e.g. "the
+    biweight is not worse than L2 on clean labels") must be read against. Not in the thesis,
+    which reports one training per method.
+
+    Parameters
+    ----------
+    faces, net_spec, sizes
+        As :func:`run_figure_5_8`'s.
+    reuse : dict, optional
+        :func:`run_figure_5_8`'s fits: their rate-0 fits of the first outlier type are seed 0's
+        (the same training), taken instead of training again.
+    methods : sequence of str
+        Of "L2", "Biweight", "DeepGUM".
+    progress : bool
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per (seed, method): :func:`run_figure_5_8`'s columns and ``seed``.
+    """
+    kind = sizes.outlier_types[0]
+    parts = figure_5_8_split(faces, 0)
+    shared = {
+        "net_spec": net_spec,
+        "parts": parts,
+        "prefixes": {
+            "train": net_spec.prefix(parts[0].images, mirror=True),
+            "val": net_spec.prefix(parts[1].images, mirror=False),
+            "test": net_spec.prefix(parts[2].images, mirror=False),
+        },
+        "cells": [(0, kind, 0.0)],
+        "sizes": sizes,
+    }
+    done, jobs = {}, []
+    for seed in range(sizes.clean_seeds):
+        for method in methods:
+            fit = (reuse or {}).get((kind, 0.0, method)) if seed == 0 else None
+            if fit is not None:
+                test = parts[2]
+                row = _figure_5_8_row(fit, kind, 0.0, GRANULARITY[kind], np.zeros(0, bool), test)
+                done[(seed, method)] = row
+            else:
+                jobs.append(((seed, method), {**shared, "seed": seed, "methods": (method,)}))
+    cost = [_job_cost(job["methods"]) for _, job in jobs]
+    results = run_jobs(
+        figure_5_8_cells, [job for _, job in jobs], desc="clean seeds", progress=progress, cost=cost
+    )
+    for (key, _), result in zip(jobs, results, strict=True):
+        done[key] = result[0][0][0]
+    rows = [{"seed": seed, **done[(seed, m)]} for seed in range(sizes.clean_seeds) for m in methods]
+    return _name_dataset(pd.DataFrame(rows), faces)
 
 
 def residual_mixture(

@@ -27,6 +27,9 @@ class Chapter5Sizes:
         The rates of Fig. 5.8 at which DeepGUM with the mixture's safeguards (not in the thesis)
         is also trained, beside the thesis's DeepGUM (``class``: 30 % only, for the budget;
         ``full``: every rate).
+    clean_seeds : int
+        Trainings of L2 and Biweight on Fig. 5.8's clean labels, one per seed
+        (:func:`~.experiments.run_clean_seeds`; the first is Fig. 5.8's own).
     yaw_images, yaw_identities, folds : int
         The McGill-like set of §5.4.3 and its k-fold cross-validation (the thesis: 7 folds).
     yaw_outlier_rate, yaw_noise_std : float
@@ -55,6 +58,7 @@ class Chapter5Sizes:
     rates: tuple[float, ...]
     outlier_types: tuple[str, ...]
     safeguard_rates: tuple[float, ...]
+    clean_seeds: int
     yaw_images: int
     yaw_identities: int
     folds: int
@@ -84,6 +88,7 @@ register_sizes(
             rates=(0.3,),
             outlier_types=("l-UGO", "g-UGO", "NGO"),
             safeguard_rates=(0.3,),
+            clean_seeds=2,
             yaw_images=240,
             yaw_identities=9,
             folds=3,
@@ -109,6 +114,7 @@ register_sizes(
             rates=(0.0, 0.3, 0.5),
             outlier_types=("l-UGO", "g-UGO", "NGO"),
             safeguard_rates=(0.3,),
+            clean_seeds=3,
             yaw_images=2400,
             yaw_identities=48,
             folds=3,
@@ -134,6 +140,7 @@ register_sizes(
             rates=(0.0, 0.1, 0.2, 0.3, 0.4, 0.5),
             outlier_types=("l-UGO", "g-UGO", "NGO"),
             safeguard_rates=(0.0, 0.1, 0.2, 0.3, 0.4, 0.5),
+            clean_seeds=5,
             yaw_images=20_000,
             yaw_identities=35,
             folds=7,

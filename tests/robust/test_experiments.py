@@ -255,3 +255,33 @@ def test_figure_5_8_trains_the_safeguarded_deepgum_at_the_chosen_rates_only(face
     assert len(everywhere[everywhere["method"] == c5.SAFEGUARDED]) == 4
     with pytest.raises(ValueError, match=r"rates \[0.1\] are not among"):
         c5.run_figure_5_8(faces, _FakeNet(), sizes, progress=False, safeguards=(0.1,))
+
+
+def test_clean_seeds_retrain_only_the_other_seeds_and_seed_0_is_figure_5_8s(faces, monkeypatch):
+    monkeypatch.setenv("HRI_JOBS", "1")  # the fake fit_robust lives in this process only
+    calls = []
+    fake = _fake_fit_robust(calls)
+
+    def fit_robust(method, *args, gum_safeguards=False, **kw):
+        return fake(method, *args, **kw)
+
+    monkeypatch.setattr(c5, "fit_robust", fit_robust)
+    sizes = dataclasses.replace(hw.profile("ci").robust, rates=(0.0, 0.3), clean_seeds=3)
+    frame_5_8, fits_5_8 = c5.run_figure_5_8(faces, _FakeNet(), sizes, progress=False)
+    fresh = c5.run_clean_seeds(faces, _FakeNet(), sizes, progress=False)
+    assert fresh[["seed", "method"]].values.tolist() == [
+        [s, m] for s in range(3) for m in ("L2", "Biweight")
+    ]
+    # seed 0 is Fig. 5.8's clean fit of the first type; the other seeds differ
+    clean = frame_5_8[(frame_5_8["rate"] == 0) & (frame_5_8["type"] == sizes.outlier_types[0])]
+    for method in ("L2", "Biweight"):
+        ours = fresh[fresh["method"] == method]
+        assert (
+            ours["failure_rate"].iloc[0]
+            == clean.loc[clean["method"] == method].iloc[0]["failure_rate"]
+        )
+    calls.clear()
+    reused = c5.run_clean_seeds(faces, _FakeNet(), sizes, reuse=fits_5_8, progress=False)
+    assert len(calls) == 2 * 2  # seeds 1 and 2 only
+    cols = ["seed", "method", "failure_rate"]
+    pd.testing.assert_frame_equal(reused[cols], fresh[cols])
