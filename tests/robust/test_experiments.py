@@ -216,7 +216,9 @@ def test_fit_all_trains_deepgum_with_the_safeguards_from_the_same_l2(monkeypatch
     assert fits[2].info == {"type": "NGO"} and fits[2].info is not fits[1].info
 
 
-def test_figure_5_8_with_safeguards_adds_a_row_per_cell(faces, monkeypatch):
+@pytest.fixture
+def fake_safeguarded_fits(monkeypatch):
+    """``fit_robust`` replaced by :func:`_fake_fit_robust` (the safeguards ignored); its calls."""
     monkeypatch.setenv("HRI_JOBS", "1")  # the fake fit_robust lives in this process only
     calls = []
     fake = _fake_fit_robust(calls)
@@ -225,6 +227,10 @@ def test_figure_5_8_with_safeguards_adds_a_row_per_cell(faces, monkeypatch):
         return fake(method, *args, **kw)
 
     monkeypatch.setattr(c5, "fit_robust", fit_robust)
+    return calls
+
+
+def test_figure_5_8_with_safeguards_adds_a_row_per_cell(faces, fake_safeguarded_fits):
     sizes = dataclasses.replace(hw.profile("ci").robust, rates=(0.3,))
     frame, fits = c5.run_figure_5_8(faces, _FakeNet(), sizes, progress=False, safeguards=True)
     n_types = len(sizes.outlier_types)
@@ -235,15 +241,9 @@ def test_figure_5_8_with_safeguards_adds_a_row_per_cell(faces, monkeypatch):
     assert c5.SAFEGUARDED not in set(plain["method"])
 
 
-def test_figure_5_8_trains_the_safeguarded_deepgum_at_the_chosen_rates_only(faces, monkeypatch):
-    monkeypatch.setenv("HRI_JOBS", "1")  # the fake fit_robust lives in this process only
-    calls = []
-    fake = _fake_fit_robust(calls)
-
-    def fit_robust(method, *args, gum_safeguards=False, **kw):
-        return fake(method, *args, **kw)
-
-    monkeypatch.setattr(c5, "fit_robust", fit_robust)
+def test_figure_5_8_trains_the_safeguarded_deepgum_at_the_chosen_rates_only(
+    faces, fake_safeguarded_fits
+):
     sizes = dataclasses.replace(
         hw.profile("ci").robust, rates=(0.0, 0.3), outlier_types=("l-UGO", "NGO")
     )
@@ -257,15 +257,10 @@ def test_figure_5_8_trains_the_safeguarded_deepgum_at_the_chosen_rates_only(face
         c5.run_figure_5_8(faces, _FakeNet(), sizes, progress=False, safeguards=(0.1,))
 
 
-def test_clean_seeds_retrain_only_the_other_seeds_and_seed_0_is_figure_5_8s(faces, monkeypatch):
-    monkeypatch.setenv("HRI_JOBS", "1")  # the fake fit_robust lives in this process only
-    calls = []
-    fake = _fake_fit_robust(calls)
-
-    def fit_robust(method, *args, gum_safeguards=False, **kw):
-        return fake(method, *args, **kw)
-
-    monkeypatch.setattr(c5, "fit_robust", fit_robust)
+def test_clean_seeds_retrain_only_the_other_seeds_and_seed_0_is_figure_5_8s(
+    faces, fake_safeguarded_fits
+):
+    calls = fake_safeguarded_fits
     sizes = dataclasses.replace(hw.profile("ci").robust, rates=(0.0, 0.3), clean_seeds=3)
     frame_5_8, fits_5_8 = c5.run_figure_5_8(faces, _FakeNet(), sizes, progress=False)
     fresh = c5.run_clean_seeds(faces, _FakeNet(), sizes, progress=False)
