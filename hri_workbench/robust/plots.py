@@ -133,9 +133,13 @@ def plot_rejected_labels(heads, fit, n: int = 8):
     """Fig. A.8: the first ``n`` training images whose yaw label a Table 5.4 fit rejects.
 
     Each is titled with its true yaw and the residual (training label − prediction) of its
-    label. ``fit`` is a fit of :func:`~.experiments.run_table_5_4` (its ``info["train_rows"]``
-    say which images it trained on); returns None when it rejects no label.
+    label; on McGill, whose true yaw is unknown, with its given label ("label"). ``fit`` is a fit
+    of :func:`~.experiments.run_table_5_4` (its ``info["train_rows"]`` say which images it
+    trained on); returns None when it rejects no label.
     """
+    from .datasets import real_dataset
+
+    known = "label" if real_dataset(heads) else "true"
     called = fit.result.outliers
     rows = fit.info["train_rows"][called][:n]
     if not len(rows):
@@ -144,7 +148,7 @@ def plot_rejected_labels(heads, fit, n: int = 8):
     residuals = fit.train_residuals[called][:n, 0]
     for ax, row, res in zip(np.atleast_1d(axes), rows, residuals, strict=True):
         ax.imshow(heads.images[row])
-        ax.set_title(f"true {heads.pose[row, 1]:.0f}°\nres. {res:.0f}°", fontsize=7)
+        ax.set_title(f"{known} {heads.pose[row, 1]:.0f}°\nres. {res:.0f}°", fontsize=7)
         ax.axis("off")
     return fig
 
@@ -153,9 +157,13 @@ def plot_age_outliers(heads, ages, fit, n: int = 8):
     """Fig. 5.5: training images DeepGUM calls outliers (r < 0.5), lowest r first.
 
     Each is titled with its (noisy) training label, its true age and r_n, as Fig. A.5 labels
-    them. ``fit`` is the DeepGUM fit of :func:`~.experiments.run_table_5_3`; returns None when
-    it calls no training image an outlier.
+    them; on CACD, whose true ages are unknown, with its label and r_n only. ``fit`` is the
+    DeepGUM fit of :func:`~.experiments.run_table_5_3`; returns None when it calls no training
+    image an outlier.
     """
+    from .datasets import real_dataset
+
+    real = real_dataset(heads) is not None
     r = np.asarray(fit.result.weights, dtype=float).reshape(-1)
     order = np.argsort(r)
     order = order[r[order] < 0.5][:n]
@@ -165,10 +173,9 @@ def plot_age_outliers(heads, ages, fit, n: int = 8):
     fig, axes = plt.subplots(1, len(rows), figsize=(1.6 * len(rows), 2.1))
     for ax, k, row in zip(np.atleast_1d(axes), order, rows, strict=True):
         ax.imshow(heads.images[row])
-        ax.set_title(
-            f"label {fit.info['train_labels'][k]:.0f}\ntrue {ages[row]:.0f}, r {r[k]:.2f}",
-            fontsize=7,
-        )
+        label = f"label {fit.info['train_labels'][k]:.0f}"
+        known = f"r {r[k]:.2f}" if real else f"true {ages[row]:.0f}, r {r[k]:.2f}"
+        ax.set_title(f"{label}\n{known}", fontsize=7)
         ax.axis("off")
     return fig
 
