@@ -135,10 +135,20 @@ def grid(profile_name: str) -> list[CostPoint]:
     ]
 
 
+#: The largest side :func:`~hri_workbench.data.faces.render_heads` renders.
+_MAX_RENDER_SIDE = 224
+
+
 def _faces(n_images: int, n_identities: int, image_size: int):
-    """Notebook 05's landmark faces: near-frontal heads rendered at 2× the side, cropped."""
+    """Notebook 05's landmark faces: near-frontal heads rendered at 2× the side, cropped.
+
+    Above 112 pixels the heads are rendered at the renderer's largest side (224) instead, so the
+    face crops of a 128-pixel point are up-sampled a little (the face is about 94 pixels wide in
+    a 224-pixel head image).
+    """
+    side = min(2 * image_size, _MAX_RENDER_SIDE)
     faces = render_heads(
-        n_images, n_identities=n_identities, pose="frontal", image_size=2 * image_size, seed=5
+        n_images, n_identities=n_identities, pose="frontal", image_size=side, seed=5
     )
     return crop_faces(faces, size=image_size)
 

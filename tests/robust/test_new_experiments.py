@@ -172,3 +172,11 @@ def test_one_point_of_the_accuracy_grid_trains_l2_and_times_it():
     assert 0 <= row["failure_rate"] <= 100
     assert row["cpu_seconds"] > 0 and row["epochs"] <= prof.robust.max_epochs
     assert row["finetune_from"] == "CB5" and row["n_train"] == 0.5
+
+
+def test_accuracy_faces_above_112_pixels_render_at_the_renderers_largest_side():
+    # the full grid's 128-pixel point asked render_heads for 256-pixel heads and failed after
+    # the other points had trained for 45 minutes
+    faces = accuracy._faces(3, 2, 128)
+    assert faces.images.shape == (3, 128, 128, 3) and faces.image_size == 128
+    assert np.isfinite(faces.landmarks).all()
