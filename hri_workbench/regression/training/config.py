@@ -145,8 +145,6 @@ _FUSED = ("adam", "sgd")
 
 def _fusable(params) -> bool:
     """Whether torch's fused optimiser kernels take ``params`` (floating point, CPU or CUDA)."""
-    tensors = [p["params"] if isinstance(p, dict) else [p] for p in params]
-    flat = [t for group in tensors for t in group]
-    return bool(flat) and all(
-        t.is_floating_point() and t.device.type in ("cpu", "cuda") for t in flat
+    return bool(params) and all(
+        t.is_floating_point() and t.device.type in ("cpu", "cuda") for t in params
     )
